@@ -1,0 +1,198 @@
+//! The command line: clap definitions, shared argument groups, and one file per subcommand.
+//! Arguments are resolved into validated library values (methods, equation, grid) before any
+//! numerics run.
+
+mod catalogue;
+mod sweep;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+
+use crate::analysis::{parse_range, Grid, Spacing};
+use crate::equations::{scalar_parse_complex, AnyEquation, Params};
+use crate::methods::{Method, MethodOptions, NOTES_METHODS};
+use crate::report::{self, Format, Report};
+
+/// teq: measure how time integrators behave on the test equations of the cs533d notes:
+/// stability, monotonicity and damping limits, and convergence order.
+#[derive(Debug, Parser)]
+#[command(name = "teq", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// List the methods: name, aliases, family, explicit or implicit, claimed order.
+    Methods(catalogue::CatalogueArgs),
+    /// List the test equations with their parameters and defaults.
+    Equations(catalogue::CatalogueArgs),
+    /// Integrate each method at each step of a grid and report errors, growth and status.
+    Sweep(sweep::SweepArgs),
+}
+
+/// Run a parsed command line. Ok(code) is 0 on success, 1 when a check failed.
+pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Methods(a) => catalogue::methods(a),
+        Command::Equations(a) => catalogue::equations(a),
+        Command::Sweep(a) => sweep::run(a),
+    }
+}
+
+/// `-m` and the options that shape a method.
+#[derive(Debug, Args, Clone)]
+pub struct MethodArgs {
+    /// Methods: names or aliases separated by commas, `all` (every built-in method), `notes`
+    /// (the methods of the lecture notes), or `tableau:PATH` for a Butcher tableau file.
+    #[arg(short = 'm', long = "methods", value_name = "METHODS", default_value = "notes")]
+    pub methods: String,
+    /// Newmark's beta.
+    #[arg(long, default_value_t = 0.25, allow_hyphen_values = true)]
+    pub beta: f64,
+    /// Newmark's gamma.
+    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
+    pub gamma: f64,
+}
+
+impl MethodArgs {
+    pub fn resolve(&self) -> crate::Result<Vec<Method>> {
+        let opts = MethodOptions { beta: self.beta, gamma: self.gamma };
+        let list = self.methods.replace("notes", &NOTES_METHODS.join(","));
+        let methods = Method::parse_list(&list, &opts)?;
+        for m in &methods {
+            for w in &m.warnings {
+                eprintln!("warning: {w}");
+            }
+        }
+        Ok(methods)
+    }
+}
+
+/// `-e` and the equation's parameters (each only where the equation takes it).
+#[derive(Debug, Args, Clone)]
+pub struct EquationArgs {
+    /// Test equation: scalar, constant, spring, damping, oscillator, drag.
+    #[arg(short = 'e', long = "equation", value_name = "EQUATION", default_value = "spring")]
+    pub equation: String,
+    /// Eigenvalue of the scalar equation, real or complex (`-1`, `2i`, `-1+2i`).
+    #[arg(long, allow_hyphen_values = true, value_parser = scalar_parse_complex_arg)]
+    pub lambda: Option<crate::equations::Complex<f64>>,
+    /// Constant acceleration g.
+    #[arg(long, allow_hyphen_values = true)]
+    pub g: Option<f64>,
+    /// Stiffness K (acceleration per unit displacement).
+    #[arg(long, allow_hyphen_values = true)]
+    pub k: Option<f64>,
+    /// Damping D (acceleration per unit velocity).
+    #[arg(long, allow_hyphen_values = true)]
+    pub d: Option<f64>,
+    /// Quadratic drag coefficient c.
+    #[arg(long, allow_hyphen_values = true)]
+    pub c: Option<f64>,
+    /// Initial position (default 1).
+    #[arg(long, allow_hyphen_values = true)]
+    pub x0: Option<f64>,
+    /// Initial velocity (default 0; 1 for damping and drag).
+    #[arg(long, allow_hyphen_values = true)]
+    pub v0: Option<f64>,
+}
+
+fn scalar_parse_complex_arg(s: &str) -> Result<crate::equations::Complex<f64>, String> {
+    scalar_parse_complex(s).map_err(|e| e.to_string())
+}
+
+impl EquationArgs {
+    pub fn resolve(&self) -> crate::Result<AnyEquation> {
+        AnyEquation::from_name(
+            &self.equation,
+            &Params { lambda: self.lambda, g: self.g, k: self.k, d: self.d, c: self.c, x0: self.x0, v0: self.v0 },
+        )
+    }
+}
+
+/// `-f` and `-o`.
+#[derive(Debug, Args, Clone)]
+pub struct OutputArgs {
+    /// Output format (default: from the extension of -o, else a table).
+    #[arg(short = 'f', long = "format", value_enum)]
+    pub format: Option<Format>,
+    /// Output file, or `-` for standard output (the default).
+    #[arg(short = 'o', long = "output", value_name = "FILE")]
+    pub output: Option<PathBuf>,
+}
+
+impl OutputArgs {
+    pub fn write<R: Report>(&self, r: &R) -> anyhow::Result<()> {
+        let format = Format::resolve(self.format, self.output.as_deref());
+        let text = report::render(r, format)?;
+        report::write_output(self.output.as_deref(), text.as_bytes())
+    }
+}
+
+/// `--dt MIN:MAX`, `--points`, `--spacing`.
+#[derive(Debug, Args, Clone)]
+pub struct GridArgs {
+    /// Step sizes `MIN:MAX` (or one step).
+    #[arg(long = "dt", value_name = "MIN:MAX")]
+    pub dt: Option<String>,
+    /// Number of steps in the grid.
+    #[arg(long, default_value_t = 6)]
+    pub points: usize,
+    /// Grid spacing.
+    #[arg(long, value_enum, default_value_t = SpacingArg::Log)]
+    pub spacing: SpacingArg,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum SpacingArg {
+    Log,
+    Lin,
+}
+
+impl GridArgs {
+    pub fn resolve(&self, default: &str) -> crate::Result<Grid> {
+        let (min, max) = parse_range(self.dt.as_deref().unwrap_or(default))?;
+        let spacing = match self.spacing {
+            SpacingArg::Log => Spacing::Log,
+            SpacingArg::Lin => Spacing::Lin,
+        };
+        Grid::new(min, max, self.points, spacing)
+    }
+}
+
+/// `--t-end` or `--periods`.
+#[derive(Debug, Args, Clone)]
+pub struct TimeArgs {
+    /// End time T (default: 10 / rate, or 10 when the equation has no rate).
+    #[arg(long = "t-end", value_name = "T", conflicts_with = "periods")]
+    pub t_end: Option<f64>,
+    /// End time as a number of periods of the true oscillation.
+    #[arg(long, value_name = "P")]
+    pub periods: Option<f64>,
+}
+
+impl TimeArgs {
+    pub fn resolve(&self, eq: &AnyEquation) -> crate::Result<f64> {
+        use crate::Error;
+        if let Some(t) = self.t_end {
+            if !(t.is_finite() && t > 0.0) {
+                return Err(Error::invalid("--t-end", t, "a finite time > 0"));
+            }
+            return Ok(t);
+        }
+        if let Some(p) = self.periods {
+            if !(p.is_finite() && p > 0.0) {
+                return Err(Error::invalid("--periods", p, "a finite number of periods > 0"));
+            }
+            let period = eq.period().ok_or_else(|| {
+                Error::invalid("--periods", p, format!("equation '{}' does not oscillate; use --t-end", eq.name()))
+            })?;
+            return Ok(p * period);
+        }
+        Ok(eq.default_t_end())
+    }
+}

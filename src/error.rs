@@ -1,0 +1,75 @@
+//! Typed errors of the library. Each names the argument, the value and what is allowed, so the
+//! command line can print it once and exit with code 2.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong before or while an analysis runs.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A command-line or file value outside its allowed range.
+    #[error("invalid value '{value}' for {arg}: {allowed}")]
+    InvalidArgument {
+        arg: String,
+        value: String,
+        allowed: String,
+    },
+
+    /// A method name that the catalogue does not know.
+    #[error("unknown method '{name}'{}; run 'teq methods' for the list", suggestion.as_ref().map(|s| format!(" (did you mean '{s}'?)")).unwrap_or_default())]
+    UnknownMethod {
+        name: String,
+        suggestion: Option<String>,
+    },
+
+    /// An equation name that the catalogue does not know.
+    #[error("unknown equation '{name}'{}; run 'teq equations' for the list", suggestion.as_ref().map(|s| format!(" (did you mean '{s}'?)")).unwrap_or_default())]
+    UnknownEquation {
+        name: String,
+        suggestion: Option<String>,
+    },
+
+    /// A Butcher tableau file that cannot be read or is malformed.
+    #[error("tableau file '{}': {field}: {message}", path.display())]
+    Tableau {
+        path: PathBuf,
+        field: String,
+        message: String,
+    },
+
+    /// A method that cannot integrate the given equation (a partitioned second-order scheme on
+    /// a first-order equation, say).
+    #[error("method '{method}' cannot integrate equation '{equation}': {reason}")]
+    NotApplicable {
+        method: String,
+        equation: String,
+        reason: String,
+    },
+
+    /// A numerical kernel that failed on finite input (an eigenvalue iteration that did not
+    /// converge even after a similarity transform).
+    #[error("numerical failure: {0}")]
+    Numerical(String),
+}
+
+impl Error {
+    /// Shorthand for [`Error::InvalidArgument`].
+    pub fn invalid(arg: &str, value: impl ToString, allowed: impl Into<String>) -> Self {
+        Error::InvalidArgument {
+            arg: arg.to_string(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+}
+
+/// The closest name to `name` among `candidates`, if it is close enough to be a likely typo.
+pub fn suggest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
+    candidates
+        .into_iter()
+        .map(|c| (strsim::jaro_winkler(name, c), c))
+        .filter(|(score, _)| *score > 0.75)
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, c)| c.to_string())
+}
+
+pub type Result<T, E = Error> = std::result::Result<T, E>;
