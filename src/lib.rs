@@ -9,11 +9,11 @@
 //! Source: R. Bridson, cs533d lecture notes, UBC, winter 2005.
 
 pub mod analysis;
+pub mod cli;
 pub mod equations;
 pub mod error;
 pub mod methods;
 pub mod report;
-pub mod cli;
 
 pub use error::{Error, Result};
 

@@ -32,16 +32,29 @@ impl Grid {
         let range = format!("{min}:{max}");
         for v in [min, max] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(Error::invalid("--dt", &range, format!("step sizes must be finite and > 0, got {v}")));
+                return Err(Error::invalid(
+                    "--dt",
+                    &range,
+                    format!("step sizes must be finite and > 0, got {v}"),
+                ));
             }
         }
         if min > max {
-            return Err(Error::invalid("--dt", &range, "MIN must not exceed MAX in MIN:MAX"));
+            return Err(Error::invalid(
+                "--dt",
+                &range,
+                "MIN must not exceed MAX in MIN:MAX",
+            ));
         }
         if points == 0 {
             return Err(Error::invalid("--points", points, "at least 1"));
         }
-        Ok(Grid { min, max, points: if min == max { 1 } else { points }, spacing })
+        Ok(Grid {
+            min,
+            max,
+            points: if min == max { 1 } else { points },
+            spacing,
+        })
     }
 
     /// The step sizes, ascending; the ends are exactly `min` and `max`.
@@ -70,7 +83,13 @@ impl Grid {
 
 /// Parse `MIN:MAX` or a single value.
 pub fn parse_range(s: &str) -> Result<(f64, f64)> {
-    let bad = || Error::invalid("--dt", s, "MIN:MAX or a single step, e.g. 1e-3:1e-1 or 0.05");
+    let bad = || {
+        Error::invalid(
+            "--dt",
+            s,
+            "MIN:MAX or a single step, e.g. 1e-3:1e-1 or 0.05",
+        )
+    };
     let parse = |p: &str| p.trim().parse::<f64>().map_err(|_| bad());
     match s.split_once(':') {
         Some((a, b)) => Ok((parse(a)?, parse(b)?)),
@@ -92,13 +111,25 @@ mod tests {
         assert_eq!(v.len(), 5);
         assert_eq!((v[0], v[4]), (1e-3, 1e-1));
         assert!((v[2] - 1e-2).abs() < 1e-15);
-        assert_eq!(Grid::new(0.2, 0.2, 9, Spacing::Lin).unwrap().values(), vec![0.2]);
+        assert_eq!(
+            Grid::new(0.2, 0.2, 9, Spacing::Lin).unwrap().values(),
+            vec![0.2]
+        );
     }
 
     #[test]
     fn bad_ranges_name_the_argument() {
-        for (min, max, pts) in [(0.0, 1.0, 3), (-1.0, 1.0, 3), (f64::NAN, 1.0, 3), (1.0, f64::INFINITY, 3), (2.0, 1.0, 3), (0.1, 1.0, 0)] {
-            let e = Grid::new(min, max, pts, Spacing::Log).unwrap_err().to_string();
+        for (min, max, pts) in [
+            (0.0, 1.0, 3),
+            (-1.0, 1.0, 3),
+            (f64::NAN, 1.0, 3),
+            (1.0, f64::INFINITY, 3),
+            (2.0, 1.0, 3),
+            (0.1, 1.0, 0),
+        ] {
+            let e = Grid::new(min, max, pts, Spacing::Log)
+                .unwrap_err()
+                .to_string();
             assert!(e.contains("--dt") || e.contains("--points"), "{e}");
         }
         assert!(parse_range("1e-3:abc").is_err());

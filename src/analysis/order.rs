@@ -15,7 +15,7 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::run::{integrate, RunOutcome};
+use super::run::{RunOutcome, integrate};
 use crate::equations::{AnyEquation, Equation, EquationSummary};
 use crate::error::{Error, Result};
 use crate::methods::Method;
@@ -81,7 +81,11 @@ pub struct OrderReport {
 /// Step counts N (descending dt) for steps between `dt_min` and `dt_max` landing on T.
 pub fn step_counts(t_end: f64, dt_min: f64, dt_max: f64, points: usize) -> Result<Vec<u64>> {
     if !(dt_min > 0.0 && dt_min <= dt_max && dt_max.is_finite()) {
-        return Err(Error::invalid("--dt", format!("{dt_min}:{dt_max}"), "0 < MIN <= MAX, finite"));
+        return Err(Error::invalid(
+            "--dt",
+            format!("{dt_min}:{dt_max}"),
+            "0 < MIN <= MAX, finite",
+        ));
     }
     let n_lo = (t_end / dt_max).ceil().max(1.0);
     let n_hi = (t_end / dt_min).floor().max(n_lo);
@@ -105,7 +109,12 @@ fn damped(eq: &AnyEquation) -> bool {
 }
 
 /// Run each method at each step count and fit the orders.
-pub fn order(methods: &[Method], eq: &AnyEquation, t_end: f64, counts: &[u64]) -> Result<OrderReport> {
+pub fn order(
+    methods: &[Method],
+    eq: &AnyEquation,
+    t_end: f64,
+    counts: &[u64],
+) -> Result<OrderReport> {
     for m in methods {
         with_equation!(eq, e => m.stepper(eq.name(), e.dim_x(), e.dim_v()).map(|_| ()))?;
     }
@@ -113,7 +122,12 @@ pub fn order(methods: &[Method], eq: &AnyEquation, t_end: f64, counts: &[u64]) -
         .par_iter()
         .map(|m| order_one(m, eq, t_end, counts))
         .collect::<Result<Vec<_>>>()?;
-    Ok(OrderReport { teq: crate::VERSION, equation: eq.summary(), t_end, results })
+    Ok(OrderReport {
+        teq: crate::VERSION,
+        equation: eq.summary(),
+        t_end,
+        results,
+    })
 }
 
 pub fn order_one(m: &Method, eq: &AnyEquation, t_end: f64, counts: &[u64]) -> Result<OrderResult> {
@@ -132,7 +146,12 @@ pub fn order_one(m: &Method, eq: &AnyEquation, t_end: f64, counts: &[u64]) -> Re
             .iter()
             .map(|(h, n, o)| {
                 let floor = ROUNDOFF * *n as f64 * f64::EPSILON * o.scale;
-                (*h, err(o), o.failure.is_none(), floor.max(f64::MIN_POSITIVE))
+                (
+                    *h,
+                    err(o),
+                    o.failure.is_none(),
+                    floor.max(f64::MIN_POSITIVE),
+                )
             })
             .collect();
         let scale = runs.iter().map(|r| r.2.scale).fold(0.0, f64::max);
@@ -147,30 +166,51 @@ pub fn order_one(m: &Method, eq: &AnyEquation, t_end: f64, counts: &[u64]) -> Re
         v,
         points: runs
             .iter()
-            .map(|(h, n, o)| OrderPoint { dt: *h, steps: *n, error_x: o.error_x, error_v: o.error_v, failed: o.failure.is_some() })
+            .map(|(h, n, o)| OrderPoint {
+                dt: *h,
+                steps: *n,
+                error_x: o.error_x,
+                error_v: o.error_v,
+                failed: o.failure.is_some(),
+            })
             .collect(),
     })
 }
 
 /// Fit points `(h, error, finished, floor)` given in descending h.
 pub fn fit(pts: &[(f64, f64, bool, f64)], scale: f64) -> OrderFit {
-    let exact = !pts.is_empty() && pts.iter().all(|&(_, e, ok, floor)| ok && e.is_finite() && e <= floor);
+    let exact = !pts.is_empty()
+        && pts
+            .iter()
+            .all(|&(_, e, ok, floor)| ok && e.is_finite() && e <= floor);
     if exact {
-        return OrderFit { order: None, exact: true, window: None, local: vec![None; pts.len().saturating_sub(1)] };
+        return OrderFit {
+            order: None,
+            exact: true,
+            window: None,
+            local: vec![None; pts.len().saturating_sub(1)],
+        };
     }
     let usable: Vec<bool> = pts
         .iter()
-        .map(|&(_, e, ok, floor)| ok && e.is_finite() && e > floor && e <= MAX_RELATIVE_ERROR * scale.max(f64::MIN_POSITIVE))
+        .map(|&(_, e, ok, floor)| {
+            ok && e.is_finite()
+                && e > floor
+                && e <= MAX_RELATIVE_ERROR * scale.max(f64::MIN_POSITIVE)
+        })
         .collect();
     let local: Vec<Option<f64>> = (0..pts.len().saturating_sub(1))
-        .map(|i| (usable[i] && usable[i + 1]).then(|| (pts[i].1 / pts[i + 1].1).ln() / (pts[i].0 / pts[i + 1].0).ln()))
+        .map(|i| {
+            (usable[i] && usable[i + 1])
+                .then(|| (pts[i].1 / pts[i + 1].1).ln() / (pts[i].0 / pts[i + 1].0).ln())
+        })
         .collect();
     // Longest run of consecutive local orders that agree; later (smaller h) wins ties.
     let mut best: Option<(usize, usize)> = None;
     for i in 0..local.len() {
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for j in i..local.len() {
-            let Some(p) = local[j] else { break };
+        for (j, p) in local.iter().enumerate().skip(i) {
+            let Some(p) = *p else { break };
             lo = lo.min(p);
             hi = hi.max(p);
             if hi - lo > AGREEMENT {
@@ -189,7 +229,12 @@ pub fn fit(pts: &[(f64, f64, bool, f64)], scale: f64) -> OrderFit {
         }
         None => (None, None),
     };
-    OrderFit { order, exact: false, window, local: local.into_iter().map(|p| p.map(num::Num)).collect() }
+    OrderFit {
+        order,
+        exact: false,
+        window,
+        local: local.into_iter().map(|p| p.map(num::Num)).collect(),
+    }
 }
 
 fn slope(xs: &[f64], ys: &[f64]) -> f64 {
@@ -208,7 +253,17 @@ mod tests {
     fn fit_skips_floor_and_large_errors() {
         // e = h^2 above a floor of 1e-12, with a pre-asymptotic point and a floor point.
         let hs = [0.9, 0.3, 0.1, 0.03, 0.01, 0.003, 1e-7];
-        let pts: Vec<_> = hs.iter().map(|&h: &f64| (h, if h > 0.5 { 5.0 } else { (h * h).max(1e-14) }, true, 1e-12)).collect();
+        let pts: Vec<_> = hs
+            .iter()
+            .map(|&h: &f64| {
+                (
+                    h,
+                    if h > 0.5 { 5.0 } else { (h * h).max(1e-14) },
+                    true,
+                    1e-12,
+                )
+            })
+            .collect();
         let f = fit(&pts, 1.0);
         assert!(!f.exact);
         assert!((f.order.unwrap() - 2.0).abs() < 1e-12, "{f:?}");
@@ -217,7 +272,10 @@ mod tests {
 
     #[test]
     fn all_at_floor_is_exact() {
-        let pts: Vec<_> = [0.1, 0.01].iter().map(|&h| (h, 1e-16, true, 1e-13)).collect();
+        let pts: Vec<_> = [0.1, 0.01]
+            .iter()
+            .map(|&h| (h, 1e-16, true, 1e-13))
+            .collect();
         let f = fit(&pts, 1.0);
         assert!(f.exact && f.order.is_none());
     }

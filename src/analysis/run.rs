@@ -23,7 +23,11 @@ pub enum Failure {
     /// A state component passed [`OVERFLOW`] or stopped being finite at this step.
     Overflow { step: u64 },
     /// The implicit stage solve failed at this step.
-    Solver { step: u64, singular: bool, iterations: u32 },
+    Solver {
+        step: u64,
+        singular: bool,
+        iterations: u32,
+    },
 }
 
 /// Points of the trajectory kept for a plot: `t`, and the observed x and v (first-order: y in
@@ -62,7 +66,11 @@ pub struct RunOutcome {
 }
 
 fn norm_diff(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(p, q)| (p - q) * (p - q)).sum::<f64>().sqrt()
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| (p - q) * (p - q))
+        .sum::<f64>()
+        .sqrt()
 }
 
 fn norm(a: &[f64]) -> f64 {
@@ -137,7 +145,7 @@ pub fn integrate<E: Equation, S: Stepper>(
                 break 'run;
             }
             n += 1;
-            if z.iter().any(|c| !(c.abs() <= OVERFLOW)) {
+            if z.iter().any(|c| c.is_nan() || c.abs() > OVERFLOW) {
                 out.failure = Some(Failure::Overflow { step: n });
                 stepper.observe(&z, &mut x, &mut v);
                 let a = eq.amplitude(&x, &v);
@@ -202,7 +210,9 @@ pub fn integrate<E: Equation, S: Stepper>(
         }
     }
     if a0 > 0.0 {
-        out.growth_per_step = last_growth.filter(|(m, _)| *m > 0).map(|(m, l)| (l / m as f64).exp());
+        out.growth_per_step = last_growth
+            .filter(|(m, _)| *m > 0)
+            .map(|(m, l)| (l / m as f64).exp());
     }
     out.sign_changes = monitor.map(|_| sign_changes);
     out.log_amplitude_quarters = (q1 / n1.max(1) as f64, q4 / n4.max(1) as f64);
@@ -222,7 +232,15 @@ fn push(r: &mut Recording, t: f64, first_order: bool, x: &[f64], v: &[f64]) {
 
 fn solver_failure(step: u64, e: StepError) -> Failure {
     match e {
-        StepError::Singular => Failure::Solver { step, singular: true, iterations: 0 },
-        StepError::NoConvergence { iterations } => Failure::Solver { step, singular: false, iterations },
+        StepError::Singular => Failure::Solver {
+            step,
+            singular: true,
+            iterations: 0,
+        },
+        StepError::NoConvergence { iterations } => Failure::Solver {
+            step,
+            singular: false,
+            iterations,
+        },
     }
 }

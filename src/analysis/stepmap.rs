@@ -28,7 +28,11 @@ pub struct StepMap {
 
 /// Probe the stepper at step `h`. Fails if the stepper cannot take the step (a singular
 /// Newton matrix).
-pub fn probe<E: Equation, S: Stepper>(eq: &E, stepper: &mut S, h: f64) -> Result<StepMap, StepError> {
+pub fn probe<E: Equation, S: Stepper>(
+    eq: &E,
+    stepper: &mut S,
+    h: f64,
+) -> Result<StepMap, StepError> {
     let n = stepper.state_len();
     let mut counts = Counts::default();
     stepper.prepare(eq, h, &mut counts)?;
@@ -64,7 +68,11 @@ impl Spectrum {
     }
 
     fn unbounded() -> Self {
-        Spectrum { eigenvalues: Vec::new(), radius: f64::INFINITY, defective_unit: false }
+        Spectrum {
+            eigenvalues: Vec::new(),
+            radius: f64::INFINITY,
+            defective_unit: false,
+        }
     }
 }
 
@@ -82,7 +90,11 @@ pub fn spectrum(m: &DMatrix<f64>) -> Result<Spectrum> {
     let eigenvalues = eigenvalues(&b)?;
     let radius = eigenvalues.iter().map(|z| z.norm()).fold(0.0, f64::max);
     let defective_unit = defective_on_unit_circle(&b, &eigenvalues, n);
-    Ok(Spectrum { eigenvalues, radius, defective_unit })
+    Ok(Spectrum {
+        eigenvalues,
+        radius,
+        defective_unit,
+    })
 }
 
 fn eigenvalues(b: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
@@ -98,22 +110,30 @@ fn eigenvalues(b: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
     let rotated = q.transpose() * b * &q;
     nalgebra::Schur::try_new(rotated, f64::EPSILON, max_iter)
         .map(|s| s.complex_eigenvalues().iter().copied().collect())
-        .ok_or_else(|| Error::Numerical(format!("the Schur iteration did not converge on the {n}x{n} one-step map")))
+        .ok_or_else(|| {
+            Error::Numerical(format!(
+                "the Schur iteration did not converge on the {n}x{n} one-step map"
+            ))
+        })
 }
 
 /// For each cluster of eigenvalues on the unit circle with multiplicity m > 1, the map is
 /// defective there when the null space of `S - mu I` has dimension below m.
 fn defective_on_unit_circle(b: &DMatrix<f64>, eig: &[Complex<f64>], n: usize) -> bool {
-    let on_circle: Vec<Complex<f64>> =
-        eig.iter().copied().filter(|z| (z.norm() - 1.0).abs() <= CLUSTER_TOL).collect();
+    let on_circle: Vec<Complex<f64>> = eig
+        .iter()
+        .copied()
+        .filter(|z| (z.norm() - 1.0).abs() <= CLUSTER_TOL)
+        .collect();
     let mut used = vec![false; on_circle.len()];
     let scale = b.amax().max(1.0);
     for i in 0..on_circle.len() {
         if used[i] {
             continue;
         }
-        let members: Vec<usize> =
-            (i..on_circle.len()).filter(|&j| !used[j] && (on_circle[j] - on_circle[i]).norm() <= CLUSTER_TOL).collect();
+        let members: Vec<usize> = (i..on_circle.len())
+            .filter(|&j| !used[j] && (on_circle[j] - on_circle[i]).norm() <= CLUSTER_TOL)
+            .collect();
         for &j in &members {
             used[j] = true;
         }

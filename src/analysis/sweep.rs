@@ -3,10 +3,10 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::run::{integrate, Failure, RunOutcome};
-use super::stepmap::{probe, spectrum};
 use super::Grid;
-use crate::equations::{AnyEquation, EquationSummary, Equation};
+use super::run::{Failure, RunOutcome, integrate};
+use super::stepmap::{probe, spectrum};
+use crate::equations::{AnyEquation, Equation, EquationSummary};
 use crate::error::Result;
 use crate::methods::Method;
 use crate::report::num;
@@ -32,11 +32,20 @@ impl std::fmt::Display for Status {
             Status::Unstable => f.write_str("unstable"),
             Status::NonMonotone => f.write_str("non-monotone"),
             Status::Failed(Failure::Overflow { step }) => write!(f, "overflow at step {step}"),
-            Status::Failed(Failure::Solver { step, singular: true, .. }) => {
+            Status::Failed(Failure::Solver {
+                step,
+                singular: true,
+                ..
+            }) => {
                 write!(f, "solver failed at step {step}: singular Newton matrix")
             }
-            Status::Failed(Failure::Solver { step, iterations, .. }) => {
-                write!(f, "solver failed at step {step}: Newton did not converge in {iterations} iterations")
+            Status::Failed(Failure::Solver {
+                step, iterations, ..
+            }) => {
+                write!(
+                    f,
+                    "solver failed at step {step}: Newton did not converge in {iterations} iterations"
+                )
             }
         }
     }
@@ -95,17 +104,30 @@ pub fn steps_for(t_end: f64, dt: f64) -> u64 {
 }
 
 /// Run every method at every step of the grid, in parallel across cores.
-pub fn sweep(methods: &[Method], equation: &AnyEquation, grid: &Grid, t_end: f64) -> Result<SweepReport> {
+pub fn sweep(
+    methods: &[Method],
+    equation: &AnyEquation,
+    grid: &Grid,
+    t_end: f64,
+) -> Result<SweepReport> {
     // Refuse inapplicable methods before any numerics run.
     for m in methods {
         with_equation!(equation, e => m.stepper(equation.name(), e.dim_x(), e.dim_v()).map(|_| ()))?;
     }
-    let jobs: Vec<(&Method, f64)> = methods.iter().flat_map(|m| grid.values().into_iter().map(move |dt| (m, dt))).collect();
+    let jobs: Vec<(&Method, f64)> = methods
+        .iter()
+        .flat_map(|m| grid.values().into_iter().map(move |dt| (m, dt)))
+        .collect();
     let rows = jobs
         .par_iter()
         .map(|&(m, dt)| row(m, equation, dt, steps_for(t_end, dt)))
         .collect::<Result<Vec<_>>>()?;
-    Ok(SweepReport { teq: crate::VERSION, equation: equation.summary(), t_end, rows })
+    Ok(SweepReport {
+        teq: crate::VERSION,
+        equation: equation.summary(),
+        t_end,
+        rows,
+    })
 }
 
 /// Integrate one method at one step and judge the run.
@@ -155,5 +177,6 @@ pub fn row(method: &Method, equation: &AnyEquation, dt: f64, steps: u64) -> Resu
 /// that of the first quarter by more than ln 2. A bounded orbit, however eccentric, has equal
 /// means; a defective unit eigenvalue (linear growth) or any exponential growth does not.
 pub fn amplitude_grew(out: &RunOutcome) -> bool {
-    out.failure.is_some() || out.log_amplitude_quarters.1 - out.log_amplitude_quarters.0 > std::f64::consts::LN_2
+    out.failure.is_some()
+        || out.log_amplitude_quarters.1 - out.log_amplitude_quarters.0 > std::f64::consts::LN_2
 }

@@ -52,12 +52,23 @@ impl Report for MethodCatalogue {
             .collect()
     }
     fn table(&self) -> Table {
-        let mut t = Table::new(&["name", "aliases", "family", "kind", "order", "order (damped)", "f/step", "update"]);
+        let mut t = Table::new(&[
+            "name",
+            "aliases",
+            "family",
+            "kind",
+            "order",
+            "order (damped)",
+            "f/step",
+            "update",
+        ]);
         for m in &self.methods {
             t.rows.push(vec![
                 m.name.clone(),
                 m.aliases.join(", "),
-                format!("{:?}", m.family).to_lowercase().replace("rungekutta", "runge-kutta"),
+                format!("{:?}", m.family)
+                    .to_lowercase()
+                    .replace("rungekutta", "runge-kutta"),
                 if m.implicit { "implicit" } else { "explicit" }.to_string(),
                 m.order.map(|o| o.to_string()).unwrap_or_default(),
                 m.order_damped.map(|o| o.to_string()).unwrap_or_default(),
@@ -91,30 +102,58 @@ impl Report for EquationCatalogue {
     fn csv_rows(&self) -> Vec<EquationRow> {
         self.equations
             .iter()
-            .map(|e| EquationRow { name: e.name, formula: e.formula, order: e.order, parameters: params(e), rate: e.rate })
+            .map(|e| EquationRow {
+                name: e.name,
+                formula: e.formula,
+                order: e.order,
+                parameters: params(e),
+                rate: e.rate,
+            })
             .collect()
     }
     fn table(&self) -> Table {
-        let mut t = Table::new(&["name", "equation", "order", "parameters (defaults)", "rate for scaled dt"]);
+        let mut t = Table::new(&[
+            "name",
+            "equation",
+            "order",
+            "parameters (defaults)",
+            "rate for scaled dt",
+        ]);
         for e in &self.equations {
-            t.rows.push(vec![e.name.into(), e.formula.into(), e.order.to_string(), params(e), e.rate.into()]);
+            t.rows.push(vec![
+                e.name.into(),
+                e.formula.into(),
+                e.order.to_string(),
+                params(e),
+                e.rate.into(),
+            ]);
         }
         t
     }
 }
 
 fn params(e: &EquationInfo) -> String {
-    e.parameters.iter().map(|p| format!("{} {}", p.flag, p.default)).collect::<Vec<_>>().join(" ")
+    e.parameters
+        .iter()
+        .map(|p| format!("{} {}", p.flag, p.default))
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 pub fn methods(a: CatalogueArgs) -> anyhow::Result<ExitCode> {
-    let c = MethodCatalogue { teq: crate::VERSION, methods: methods::catalogue() };
+    let c = MethodCatalogue {
+        teq: crate::VERSION,
+        methods: methods::catalogue(),
+    };
     report::write_output(None, report::render(&c, a.format)?.as_bytes())?;
     Ok(ExitCode::SUCCESS)
 }
 
 pub fn equations(a: CatalogueArgs) -> anyhow::Result<ExitCode> {
-    let c = EquationCatalogue { teq: crate::VERSION, equations: equations::catalogue() };
+    let c = EquationCatalogue {
+        teq: crate::VERSION,
+        equations: equations::catalogue(),
+    };
     report::write_output(None, report::render(&c, a.format)?.as_bytes())?;
     Ok(ExitCode::SUCCESS)
 }

@@ -10,8 +10,8 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::analysis::{parse_range, Grid, Spacing};
-use crate::equations::{scalar_parse_complex, AnyEquation, Params};
+use crate::analysis::{Grid, Spacing, parse_range};
+use crate::equations::{AnyEquation, Params, scalar_parse_complex};
 use crate::methods::{Method, MethodOptions, NOTES_METHODS};
 use crate::report::{self, Format, Report};
 
@@ -31,7 +31,7 @@ pub enum Command {
     /// List the test equations with their parameters and defaults.
     Equations(catalogue::CatalogueArgs),
     /// Integrate each method at each step of a grid and report errors, growth and status.
-    Sweep(sweep::SweepArgs),
+    Sweep(Box<sweep::SweepArgs>),
 }
 
 /// Run a parsed command line. Ok(code) is 0 on success, 1 when a check failed.
@@ -39,7 +39,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Methods(a) => catalogue::methods(a),
         Command::Equations(a) => catalogue::equations(a),
-        Command::Sweep(a) => sweep::run(a),
+        Command::Sweep(a) => sweep::run(*a),
     }
 }
 
@@ -48,7 +48,12 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
 pub struct MethodArgs {
     /// Methods: names or aliases separated by commas, `all` (every built-in method), `notes`
     /// (the methods of the lecture notes), or `tableau:PATH` for a Butcher tableau file.
-    #[arg(short = 'm', long = "methods", value_name = "METHODS", default_value = "notes")]
+    #[arg(
+        short = 'm',
+        long = "methods",
+        value_name = "METHODS",
+        default_value = "notes"
+    )]
     pub methods: String,
     /// Newmark's beta.
     #[arg(long, default_value_t = 0.25, allow_hyphen_values = true)]
@@ -60,7 +65,10 @@ pub struct MethodArgs {
 
 impl MethodArgs {
     pub fn resolve(&self) -> crate::Result<Vec<Method>> {
-        let opts = MethodOptions { beta: self.beta, gamma: self.gamma };
+        let opts = MethodOptions {
+            beta: self.beta,
+            gamma: self.gamma,
+        };
         let list = self.methods.replace("notes", &NOTES_METHODS.join(","));
         let methods = Method::parse_list(&list, &opts)?;
         for m in &methods {
@@ -76,7 +84,12 @@ impl MethodArgs {
 #[derive(Debug, Args, Clone)]
 pub struct EquationArgs {
     /// Test equation: scalar, constant, spring, damping, oscillator, drag.
-    #[arg(short = 'e', long = "equation", value_name = "EQUATION", default_value = "spring")]
+    #[arg(
+        short = 'e',
+        long = "equation",
+        value_name = "EQUATION",
+        default_value = "spring"
+    )]
     pub equation: String,
     /// Eigenvalue of the scalar equation, real or complex (`-1`, `2i`, `-1+2i`).
     #[arg(long, allow_hyphen_values = true, value_parser = scalar_parse_complex_arg)]
@@ -109,7 +122,15 @@ impl EquationArgs {
     pub fn resolve(&self) -> crate::Result<AnyEquation> {
         AnyEquation::from_name(
             &self.equation,
-            &Params { lambda: self.lambda, g: self.g, k: self.k, d: self.d, c: self.c, x0: self.x0, v0: self.v0 },
+            &Params {
+                lambda: self.lambda,
+                g: self.g,
+                k: self.k,
+                d: self.d,
+                c: self.c,
+                x0: self.x0,
+                v0: self.v0,
+            },
         )
     }
 }
@@ -137,7 +158,7 @@ impl OutputArgs {
 #[derive(Debug, Args, Clone)]
 pub struct GridArgs {
     /// Step sizes `MIN:MAX` (or one step).
-    #[arg(long = "dt", value_name = "MIN:MAX")]
+    #[arg(long = "dt", value_name = "MIN:MAX", allow_hyphen_values = true)]
     pub dt: Option<String>,
     /// Number of steps in the grid.
     #[arg(long, default_value_t = 6)]
@@ -186,10 +207,18 @@ impl TimeArgs {
         }
         if let Some(p) = self.periods {
             if !(p.is_finite() && p > 0.0) {
-                return Err(Error::invalid("--periods", p, "a finite number of periods > 0"));
+                return Err(Error::invalid(
+                    "--periods",
+                    p,
+                    "a finite number of periods > 0",
+                ));
             }
             let period = eq.period().ok_or_else(|| {
-                Error::invalid("--periods", p, format!("equation '{}' does not oscillate; use --t-end", eq.name()))
+                Error::invalid(
+                    "--periods",
+                    p,
+                    format!("equation '{}' does not oscillate; use --t-end", eq.name()),
+                )
             })?;
             return Ok(p * period);
         }

@@ -27,7 +27,14 @@ impl Equation for Constant {
     fn accel(&self, _t: f64, _x: &[f64], _v: &[f64], out: &mut [f64]) {
         out[0] = self.g;
     }
-    fn jacobian(&self, _t: f64, _x: &[f64], _v: &[f64], jx: &mut DMatrix<f64>, jv: &mut DMatrix<f64>) {
+    fn jacobian(
+        &self,
+        _t: f64,
+        _x: &[f64],
+        _v: &[f64],
+        jx: &mut DMatrix<f64>,
+        jv: &mut DMatrix<f64>,
+    ) {
         jx.fill(0.0);
         jv.fill(0.0);
     }
@@ -53,6 +60,13 @@ mod tests {
 
     #[test]
     fn exact_solution_satisfies_equation() {
-        assert_satisfies(&Constant { g: -9.81, x0: 1.0, v0: 2.0 }, &[0.0, 0.7, 4.0]);
+        assert_satisfies(
+            &Constant {
+                g: -9.81,
+                x0: 1.0,
+                v0: 2.0,
+            },
+            &[0.0, 0.7, 4.0],
+        );
     }
 }

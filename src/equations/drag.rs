@@ -31,7 +31,14 @@ impl Equation for Drag {
     fn accel(&self, _t: f64, _x: &[f64], v: &[f64], out: &mut [f64]) {
         out[0] = -self.c * v[0] * v[0].abs();
     }
-    fn jacobian(&self, _t: f64, _x: &[f64], v: &[f64], jx: &mut DMatrix<f64>, jv: &mut DMatrix<f64>) {
+    fn jacobian(
+        &self,
+        _t: f64,
+        _x: &[f64],
+        v: &[f64],
+        jx: &mut DMatrix<f64>,
+        jv: &mut DMatrix<f64>,
+    ) {
         jx[(0, 0)] = 0.0;
         jv[(0, 0)] = -2.0 * self.c * v[0].abs();
     }
@@ -58,7 +65,21 @@ mod tests {
 
     #[test]
     fn exact_solution_satisfies_equation() {
-        assert_satisfies(&Drag { c: 0.5, x0: 1.0, v0: 2.0 }, &[0.0, 0.3, 5.0]);
-        assert_satisfies(&Drag { c: 2.0, x0: 0.0, v0: -1.5 }, &[0.0, 0.3, 5.0]);
+        assert_satisfies(
+            &Drag {
+                c: 0.5,
+                x0: 1.0,
+                v0: 2.0,
+            },
+            &[0.0, 0.3, 5.0],
+        );
+        assert_satisfies(
+            &Drag {
+                c: 2.0,
+                x0: 0.0,
+                v0: -1.5,
+            },
+            &[0.0, 0.3, 5.0],
+        );
     }
 }

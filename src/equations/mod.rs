@@ -21,7 +21,7 @@ mod scalar;
 pub use constant::Constant;
 pub use drag::Drag;
 pub use oscillator::Oscillator;
-pub use scalar::{parse_complex as scalar_parse_complex, Complex, Scalar};
+pub use scalar::{Complex, Scalar, parse_complex as scalar_parse_complex};
 
 use nalgebra::DMatrix;
 use serde::Serialize;
@@ -173,7 +173,12 @@ pub fn catalogue() -> Vec<EquationInfo> {
             name: "oscillator",
             formula: "a = -K x - D v (under-, critically or over-damped)",
             order: 2,
-            parameters: vec![param("--k", 1, "stiffness"), param("--d", 0.2, "damping"), x0(), v0(0.0)],
+            parameters: vec![
+                param("--k", 1, "stiffness"),
+                param("--d", 0.2, "damping"),
+                x0(),
+                v0(0.0),
+            ],
             rate: "sqrt(K)",
         },
         EquationInfo {
@@ -261,11 +266,19 @@ impl AnyEquation {
                 let (k, d, v0) = match name {
                     "spring" => {
                         unused(&[("--d", p.d.is_some())])?;
-                        (positive("--k", p.k.unwrap_or(1.0))?, 0.0, p.v0.unwrap_or(0.0))
+                        (
+                            positive("--k", p.k.unwrap_or(1.0))?,
+                            0.0,
+                            p.v0.unwrap_or(0.0),
+                        )
                     }
                     "damping" => {
                         unused(&[("--k", p.k.is_some())])?;
-                        (0.0, positive("--d", p.d.unwrap_or(1.0))?, p.v0.unwrap_or(1.0))
+                        (
+                            0.0,
+                            positive("--d", p.d.unwrap_or(1.0))?,
+                            p.v0.unwrap_or(1.0),
+                        )
                     }
                     _ => (
                         positive("--k", p.k.unwrap_or(1.0))?,
@@ -302,7 +315,7 @@ impl AnyEquation {
                 return Err(Error::UnknownEquation {
                     name: name.to_string(),
                     suggestion: crate::error::suggest(name, NAMES),
-                })
+                });
             }
         };
         Ok(eq)
@@ -321,11 +334,20 @@ impl AnyEquation {
     /// A one-line description with parameters, for titles and table headers.
     pub fn describe(&self) -> String {
         match self {
-            AnyEquation::Scalar(s) => format!("scalar x' = lambda x, lambda = {}, x0 = {}", s.lambda, s.x0),
-            AnyEquation::Constant(c) => format!("constant a = g, g = {}, x0 = {}, v0 = {}", c.g, c.x0, c.v0),
+            AnyEquation::Scalar(s) => {
+                format!("scalar x' = lambda x, lambda = {}, x0 = {}", s.lambda, s.x0)
+            }
+            AnyEquation::Constant(c) => {
+                format!("constant a = g, g = {}, x0 = {}, v0 = {}", c.g, c.x0, c.v0)
+            }
             AnyEquation::Oscillator(o) => match o.kind {
-                oscillator::Kind::Spring => format!("spring a = -K x, K = {}, x0 = {}, v0 = {}", o.k, o.x0, o.v0),
-                oscillator::Kind::Damping => format!("damping a = -D v, D = {}, x0 = {}, v0 = {}", o.d, o.x0, o.v0),
+                oscillator::Kind::Spring => {
+                    format!("spring a = -K x, K = {}, x0 = {}, v0 = {}", o.k, o.x0, o.v0)
+                }
+                oscillator::Kind::Damping => format!(
+                    "damping a = -D v, D = {}, x0 = {}, v0 = {}",
+                    o.d, o.x0, o.v0
+                ),
                 oscillator::Kind::Oscillator => format!(
                     "oscillator a = -K x - D v, K = {}, D = {} ({}), x0 = {}, v0 = {}",
                     o.k,
@@ -335,7 +357,10 @@ impl AnyEquation {
                     o.v0
                 ),
             },
-            AnyEquation::Drag(d) => format!("drag a = -c v|v|, c = {}, x0 = {}, v0 = {}", d.c, d.x0, d.v0),
+            AnyEquation::Drag(d) => format!(
+                "drag a = -c v|v|, c = {}, x0 = {}, v0 = {}",
+                d.c, d.x0, d.v0
+            ),
         }
     }
 
@@ -358,8 +383,12 @@ impl AnyEquation {
     /// The period of the true oscillation, if the solution oscillates.
     pub fn period(&self) -> Option<f64> {
         match self {
-            AnyEquation::Scalar(s) => (s.lambda.im != 0.0).then(|| 2.0 * std::f64::consts::PI / s.lambda.im.abs()),
-            AnyEquation::Oscillator(o) => o.damped_frequency().map(|w| 2.0 * std::f64::consts::PI / w),
+            AnyEquation::Scalar(s) => {
+                (s.lambda.im != 0.0).then(|| 2.0 * std::f64::consts::PI / s.lambda.im.abs())
+            }
+            AnyEquation::Oscillator(o) => {
+                o.damped_frequency().map(|w| 2.0 * std::f64::consts::PI / w)
+            }
             _ => None,
         }
     }
@@ -452,11 +481,19 @@ pub(crate) mod tests {
             let scale = 1.0 + x.iter().chain(&v).map(|c| c.abs()).fold(0.0, f64::max);
             for i in 0..nx {
                 let dx = (xp[i] - xm[i]) / (2.0 * h);
-                assert!((dx - v[i]).abs() < 1e-6 * scale, "x' != v at t={t}: {dx} vs {}", v[i]);
+                assert!(
+                    (dx - v[i]).abs() < 1e-6 * scale,
+                    "x' != v at t={t}: {dx} vs {}",
+                    v[i]
+                );
             }
             for i in 0..nv {
                 let dv = (vp[i] - vm[i]) / (2.0 * h);
-                assert!((dv - a[i]).abs() < 1e-6 * scale, "v' != a at t={t}: {dv} vs {}", a[i]);
+                assert!(
+                    (dv - a[i]).abs() < 1e-6 * scale,
+                    "v' != a at t={t}: {dv} vs {}",
+                    a[i]
+                );
             }
         }
     }
@@ -469,7 +506,10 @@ pub(crate) mod tests {
 
     #[test]
     fn rejects_parameters_the_equation_does_not_take() {
-        let p = Params { d: Some(1.0), ..Params::default() };
+        let p = Params {
+            d: Some(1.0),
+            ..Params::default()
+        };
         let err = AnyEquation::from_name("spring", &p).unwrap_err();
         assert!(err.to_string().contains("--d"), "{err}");
     }
@@ -477,7 +517,10 @@ pub(crate) mod tests {
     #[test]
     fn rejects_non_positive_stiffness() {
         for k in [0.0, -1.0, f64::NAN, f64::INFINITY] {
-            let p = Params { k: Some(k), ..Params::default() };
+            let p = Params {
+                k: Some(k),
+                ..Params::default()
+            };
             let err = AnyEquation::from_name("spring", &p).unwrap_err();
             assert!(err.to_string().contains("--k"), "{err}");
         }

@@ -107,7 +107,11 @@ impl Oscillator {
             let m = 0.5 * disc.sqrt();
             let r_f = -(s + m);
             let r_s = if s + m > 0.0 { -self.k / (s + m) } else { 0.0 };
-            let growth = if m > 0.0 { -(-2.0 * m * t).exp_m1() / (2.0 * m) } else { t };
+            let growth = if m > 0.0 {
+                -(-2.0 * m * t).exp_m1() / (2.0 * m)
+            } else {
+                t
+            };
             let phi = (r_s * t).exp() * growth;
             let fast = (r_f * t).exp();
             (phi, r_s * phi + fast, (s + m) * phi + fast)
@@ -129,7 +133,14 @@ impl Equation for Oscillator {
     fn accel(&self, _t: f64, x: &[f64], v: &[f64], out: &mut [f64]) {
         out[0] = -self.k * x[0] - self.d * v[0];
     }
-    fn jacobian(&self, _t: f64, _x: &[f64], _v: &[f64], jx: &mut DMatrix<f64>, jv: &mut DMatrix<f64>) {
+    fn jacobian(
+        &self,
+        _t: f64,
+        _x: &[f64],
+        _v: &[f64],
+        jx: &mut DMatrix<f64>,
+        jv: &mut DMatrix<f64>,
+    ) {
         jx[(0, 0)] = -self.k;
         jv[(0, 0)] = -self.d;
     }
@@ -171,8 +182,20 @@ mod tests {
 
     #[test]
     fn every_regime_satisfies_the_equation() {
-        for (k, d) in [(1.0, 0.0), (4.0, 0.5), (1.0, 2.0), (1.0, 3.0), (1e-6, 1.0), (0.0, 1.0), (1.0, 2.0 + 1e-9)] {
-            let kind = if k == 0.0 { Kind::Damping } else { Kind::Oscillator };
+        for (k, d) in [
+            (1.0, 0.0),
+            (4.0, 0.5),
+            (1.0, 2.0),
+            (1.0, 3.0),
+            (1e-6, 1.0),
+            (0.0, 1.0),
+            (1.0, 2.0 + 1e-9),
+        ] {
+            let kind = if k == 0.0 {
+                Kind::Damping
+            } else {
+                Kind::Oscillator
+            };
             assert_satisfies(&Oscillator::new(kind, k, d, 1.0, 0.5), &TIMES);
             assert_satisfies(&Oscillator::new(kind, k, d, -0.3, 2.0), &TIMES);
         }
@@ -191,8 +214,18 @@ mod tests {
                     let (mut x1, mut v1, mut x2, mut v2) = ([0.0], [0.0], [0.0], [0.0]);
                     crit.exact(t, &mut x1, &mut v1);
                     near.exact(t, &mut x2, &mut v2);
-                    assert!((x1[0] - x2[0]).abs() < 100.0 * eps, "{d} {t}: {} {}", x1[0], x2[0]);
-                    assert!((v1[0] - v2[0]).abs() < 100.0 * eps, "{d} {t}: {} {}", v1[0], v2[0]);
+                    assert!(
+                        (x1[0] - x2[0]).abs() < 100.0 * eps,
+                        "{d} {t}: {} {}",
+                        x1[0],
+                        x2[0]
+                    );
+                    assert!(
+                        (v1[0] - v2[0]).abs() < 100.0 * eps,
+                        "{d} {t}: {} {}",
+                        v1[0],
+                        v2[0]
+                    );
                 }
             }
         }

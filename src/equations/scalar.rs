@@ -48,7 +48,14 @@ impl Equation for Scalar {
             out[0] = a * y[0];
         }
     }
-    fn jacobian(&self, _t: f64, _x: &[f64], _y: &[f64], _jx: &mut DMatrix<f64>, jv: &mut DMatrix<f64>) {
+    fn jacobian(
+        &self,
+        _t: f64,
+        _x: &[f64],
+        _y: &[f64],
+        _jx: &mut DMatrix<f64>,
+        jv: &mut DMatrix<f64>,
+    ) {
         let Complex { re: a, im: b } = self.lambda;
         if self.complex() {
             jv.copy_from_slice(&[a, b, -b, a]);
@@ -76,7 +83,13 @@ impl Equation for Scalar {
 
 /// Parse a real or complex number: `-1`, `2.5e3`, `2i`, `-i`, `-1+2i`, `1e-3-4.5i`.
 pub fn parse_complex(s: &str) -> Result<Complex<f64>> {
-    let bad = || Error::invalid("--lambda", s, "a real or complex number such as -1, 2i or -1+2i");
+    let bad = || {
+        Error::invalid(
+            "--lambda",
+            s,
+            "a real or complex number such as -1, 2i or -1+2i",
+        )
+    };
     let t: String = s.chars().filter(|c| !c.is_whitespace()).collect();
     if t.is_empty() {
         return Err(bad());
@@ -91,9 +104,9 @@ pub fn parse_complex(s: &str) -> Result<Complex<f64>> {
     let z = if let Some(body) = t.strip_suffix(['i', 'j']) {
         // Split at the last sign that is not the leading one and not an exponent's.
         let bytes = body.as_bytes();
-        let split = (1..bytes.len())
-            .rev()
-            .find(|&i| (bytes[i] == b'+' || bytes[i] == b'-') && !matches!(bytes[i - 1], b'e' | b'E'));
+        let split = (1..bytes.len()).rev().find(|&i| {
+            (bytes[i] == b'+' || bytes[i] == b'-') && !matches!(bytes[i - 1], b'e' | b'E')
+        });
         match split {
             Some(i) => Complex::new(body[..i].parse().map_err(|_| bad())?, num(&body[i..])?),
             None => Complex::new(0.0, num(body)?),
@@ -104,7 +117,11 @@ pub fn parse_complex(s: &str) -> Result<Complex<f64>> {
     if z.re.is_finite() && z.im.is_finite() {
         Ok(z)
     } else {
-        Err(Error::invalid("--lambda", s, "a finite real or complex number"))
+        Err(Error::invalid(
+            "--lambda",
+            s,
+            "a finite real or complex number",
+        ))
     }
 }
 

@@ -1,6 +1,6 @@
 //! One stepper for every explicit Runge-Kutta tableau.
 
-use super::{axpy, Counts, StepError, Stepper, Tableau};
+use super::{Counts, StepError, Stepper, Tableau, axpy};
 use crate::equations::Equation;
 
 /// Explicit Runge-Kutta on the first-order form of the equation: for a second-order equation
@@ -24,10 +24,19 @@ pub struct ExplicitRk {
 
 impl ExplicitRk {
     pub fn new(t: &Tableau, nx: usize, nv: usize) -> Self {
-        assert!(nx == 0 || nx == nv, "second-order state needs as many positions as velocities");
+        assert!(
+            nx == 0 || nx == nv,
+            "second-order state needs as many positions as velocities"
+        );
         let s = t.stages();
-        let rows: Vec<Vec<(usize, f64)>> =
-            (0..s).map(|i| (0..i).filter(|&j| t.a(i, j) != 0.0).map(|j| (j, t.a(i, j))).collect()).collect();
+        let rows: Vec<Vec<(usize, f64)>> = (0..s)
+            .map(|i| {
+                (0..i)
+                    .filter(|&j| t.a(i, j) != 0.0)
+                    .map(|j| (j, t.a(i, j)))
+                    .collect()
+            })
+            .collect();
         ExplicitRk {
             s,
             nx,
@@ -57,7 +66,12 @@ impl Stepper for ExplicitRk {
         self.y.len()
     }
 
-    fn prepare<E: Equation>(&mut self, _eq: &E, h: f64, _counts: &mut Counts) -> Result<(), StepError> {
+    fn prepare<E: Equation>(
+        &mut self,
+        _eq: &E,
+        h: f64,
+        _counts: &mut Counts,
+    ) -> Result<(), StepError> {
         self.h = h;
         for (hr, r) in self.hrows.iter_mut().zip(&self.rows) {
             for (hc, c) in hr.iter_mut().zip(r) {
@@ -70,13 +84,27 @@ impl Stepper for ExplicitRk {
         Ok(())
     }
 
-    fn start<E: Equation>(&mut self, _eq: &E, _t0: f64, x0: &[f64], v0: &[f64], z: &mut [f64], _counts: &mut Counts) {
+    fn start<E: Equation>(
+        &mut self,
+        _eq: &E,
+        _t0: f64,
+        x0: &[f64],
+        v0: &[f64],
+        z: &mut [f64],
+        _counts: &mut Counts,
+    ) {
         z[..self.nx].copy_from_slice(x0);
         z[self.nx..].copy_from_slice(v0);
     }
 
     #[inline]
-    fn step<E: Equation>(&mut self, eq: &E, t: f64, z: &mut [f64], counts: &mut Counts) -> Result<(), StepError> {
+    fn step<E: Equation>(
+        &mut self,
+        eq: &E,
+        t: f64,
+        z: &mut [f64],
+        counts: &mut Counts,
+    ) -> Result<(), StepError> {
         let n = z.len();
         for i in 0..self.s {
             self.y.copy_from_slice(z);

@@ -36,10 +36,10 @@ enum Factor {
 impl Factor {
     /// Cholesky when the matrix is symmetric positive definite, LU otherwise.
     fn new(m: &DMatrix<f64>) -> Result<Self, StepError> {
-        if m == &m.transpose() {
-            if let Some(c) = Cholesky::new(m.clone()) {
-                return Ok(Factor::Cholesky(c));
-            }
+        if m == &m.transpose()
+            && let Some(c) = Cholesky::new(m.clone())
+        {
+            return Ok(Factor::Cholesky(c));
         }
         let lu = LU::new(m.clone());
         if lu.is_invertible() && lu.determinant().is_finite() && lu.determinant() != 0.0 {
@@ -114,7 +114,12 @@ impl StageSolver {
         }
     }
 
-    pub fn prepare<E: Equation>(&mut self, eq: &E, h: f64, counts: &mut Counts) -> Result<(), StepError> {
+    pub fn prepare<E: Equation>(
+        &mut self,
+        eq: &E,
+        h: f64,
+        counts: &mut Counts,
+    ) -> Result<(), StepError> {
         self.h = h;
         for (hc, c) in self.hcx.iter_mut().zip(&self.cx) {
             *hc = h * h * c;
@@ -171,7 +176,12 @@ impl StageSolver {
     }
 
     /// Solve for `w` from the predictors at time `t`.
-    pub fn solve<E: Equation>(&mut self, eq: &E, t: f64, counts: &mut Counts) -> Result<(), StepError> {
+    pub fn solve<E: Equation>(
+        &mut self,
+        eq: &E,
+        t: f64,
+        counts: &mut Counts,
+    ) -> Result<(), StepError> {
         let (s, nx, nv) = (self.s, self.nx, self.nv);
         for iter in 1..=NEWTON_MAX_ITER {
             // Stage arguments and residual r_i = W_i - a(X_i, V_i).
@@ -223,7 +233,9 @@ impl StageSolver {
                 return Ok(());
             }
         }
-        Err(StepError::NoConvergence { iterations: NEWTON_MAX_ITER })
+        Err(StepError::NoConvergence {
+            iterations: NEWTON_MAX_ITER,
+        })
     }
 
     pub fn w(&self, j: usize) -> &[f64] {
@@ -251,10 +263,17 @@ pub struct ImplicitRk {
 
 impl ImplicitRk {
     pub fn new(t: &Tableau, nx: usize, nv: usize) -> Self {
-        assert!(nx == 0 || nx == nv, "second-order state needs as many positions as velocities");
+        assert!(
+            nx == 0 || nx == nv,
+            "second-order state needs as many positions as velocities"
+        );
         let s = t.stages();
-        let a2: Vec<f64> = (0..s * s).map(|ij| (0..s).map(|k| t.a(ij / s, k) * t.a(k, ij % s)).sum()).collect();
-        let ba = (0..s).map(|j| (0..s).map(|i| t.b[i] * t.a(i, j)).sum()).collect();
+        let a2: Vec<f64> = (0..s * s)
+            .map(|ij| (0..s).map(|k| t.a(ij / s, k) * t.a(k, ij % s)).sum())
+            .collect();
+        let ba = (0..s)
+            .map(|j| (0..s).map(|i| t.b[i] * t.a(i, j)).sum())
+            .collect();
         ImplicitRk {
             solver: StageSolver::new(s, nx, nv, a2, t.a.clone(), t.c.clone()),
             s,
@@ -273,18 +292,37 @@ impl Stepper for ImplicitRk {
         self.nx + self.solver.nv
     }
 
-    fn prepare<E: Equation>(&mut self, eq: &E, h: f64, counts: &mut Counts) -> Result<(), StepError> {
+    fn prepare<E: Equation>(
+        &mut self,
+        eq: &E,
+        h: f64,
+        counts: &mut Counts,
+    ) -> Result<(), StepError> {
         self.h = h;
         self.solver.prepare(eq, h, counts)
     }
 
-    fn start<E: Equation>(&mut self, _eq: &E, _t0: f64, x0: &[f64], v0: &[f64], z: &mut [f64], _c: &mut Counts) {
+    fn start<E: Equation>(
+        &mut self,
+        _eq: &E,
+        _t0: f64,
+        x0: &[f64],
+        v0: &[f64],
+        z: &mut [f64],
+        _c: &mut Counts,
+    ) {
         z[..self.nx].copy_from_slice(x0);
         z[self.nx..].copy_from_slice(v0);
     }
 
     #[inline]
-    fn step<E: Equation>(&mut self, eq: &E, t: f64, z: &mut [f64], counts: &mut Counts) -> Result<(), StepError> {
+    fn step<E: Equation>(
+        &mut self,
+        eq: &E,
+        t: f64,
+        z: &mut [f64],
+        counts: &mut Counts,
+    ) -> Result<(), StepError> {
         let (nx, nv, h) = (self.nx, self.solver.nv, self.h);
         let (x, v) = z.split_at_mut(nx);
         for i in 0..self.s {
@@ -327,7 +365,13 @@ pub struct Newmark {
 
 impl Newmark {
     pub fn new(beta: f64, gamma: f64, n: usize) -> Self {
-        Newmark { solver: StageSolver::new(1, n, n, vec![beta], vec![gamma], vec![1.0]), beta, gamma, n, h: 0.0 }
+        Newmark {
+            solver: StageSolver::new(1, n, n, vec![beta], vec![gamma], vec![1.0]),
+            beta,
+            gamma,
+            n,
+            h: 0.0,
+        }
     }
 }
 
@@ -336,12 +380,25 @@ impl Stepper for Newmark {
         3 * self.n
     }
 
-    fn prepare<E: Equation>(&mut self, eq: &E, h: f64, counts: &mut Counts) -> Result<(), StepError> {
+    fn prepare<E: Equation>(
+        &mut self,
+        eq: &E,
+        h: f64,
+        counts: &mut Counts,
+    ) -> Result<(), StepError> {
         self.h = h;
         self.solver.prepare(eq, h, counts)
     }
 
-    fn start<E: Equation>(&mut self, eq: &E, t0: f64, x0: &[f64], v0: &[f64], z: &mut [f64], counts: &mut Counts) {
+    fn start<E: Equation>(
+        &mut self,
+        eq: &E,
+        t0: f64,
+        x0: &[f64],
+        v0: &[f64],
+        z: &mut [f64],
+        counts: &mut Counts,
+    ) {
         let n = self.n;
         z[..n].copy_from_slice(x0);
         z[n..2 * n].copy_from_slice(v0);
@@ -350,7 +407,13 @@ impl Stepper for Newmark {
     }
 
     #[inline]
-    fn step<E: Equation>(&mut self, eq: &E, t: f64, z: &mut [f64], counts: &mut Counts) -> Result<(), StepError> {
+    fn step<E: Equation>(
+        &mut self,
+        eq: &E,
+        t: f64,
+        z: &mut [f64],
+        counts: &mut Counts,
+    ) -> Result<(), StepError> {
         let (n, h) = (self.n, self.h);
         let (x, rest) = z.split_at_mut(n);
         let (v, a) = rest.split_at_mut(n);
@@ -386,7 +449,11 @@ pub struct ImplicitCompromise {
 
 impl ImplicitCompromise {
     pub fn new(n: usize) -> Self {
-        ImplicitCompromise { solver: StageSolver::new(1, n, n, vec![0.25], vec![1.0], vec![0.5]), n, h: 0.0 }
+        ImplicitCompromise {
+            solver: StageSolver::new(1, n, n, vec![0.25], vec![1.0], vec![0.5]),
+            n,
+            h: 0.0,
+        }
     }
 }
 
@@ -395,18 +462,37 @@ impl Stepper for ImplicitCompromise {
         2 * self.n
     }
 
-    fn prepare<E: Equation>(&mut self, eq: &E, h: f64, counts: &mut Counts) -> Result<(), StepError> {
+    fn prepare<E: Equation>(
+        &mut self,
+        eq: &E,
+        h: f64,
+        counts: &mut Counts,
+    ) -> Result<(), StepError> {
         self.h = h;
         self.solver.prepare(eq, h, counts)
     }
 
-    fn start<E: Equation>(&mut self, _eq: &E, _t0: f64, x0: &[f64], v0: &[f64], z: &mut [f64], _c: &mut Counts) {
+    fn start<E: Equation>(
+        &mut self,
+        _eq: &E,
+        _t0: f64,
+        x0: &[f64],
+        v0: &[f64],
+        z: &mut [f64],
+        _c: &mut Counts,
+    ) {
         z[..self.n].copy_from_slice(x0);
         z[self.n..].copy_from_slice(v0);
     }
 
     #[inline]
-    fn step<E: Equation>(&mut self, eq: &E, t: f64, z: &mut [f64], counts: &mut Counts) -> Result<(), StepError> {
+    fn step<E: Equation>(
+        &mut self,
+        eq: &E,
+        t: f64,
+        z: &mut [f64],
+        counts: &mut Counts,
+    ) -> Result<(), StepError> {
         let (n, h) = (self.n, self.h);
         let (x, v) = z.split_at_mut(n);
         for i in 0..n {

@@ -59,11 +59,30 @@ pub trait Stepper {
     /// Length of the internal state.
     fn state_len(&self) -> usize;
     /// Fix the step size `h` for the steps that follow.
-    fn prepare<E: Equation>(&mut self, eq: &E, h: f64, counts: &mut Counts) -> Result<(), StepError>;
+    fn prepare<E: Equation>(
+        &mut self,
+        eq: &E,
+        h: f64,
+        counts: &mut Counts,
+    ) -> Result<(), StepError>;
     /// Fill the internal state from the physical initial state at time `t0`.
-    fn start<E: Equation>(&mut self, eq: &E, t0: f64, x0: &[f64], v0: &[f64], z: &mut [f64], counts: &mut Counts);
+    fn start<E: Equation>(
+        &mut self,
+        eq: &E,
+        t0: f64,
+        x0: &[f64],
+        v0: &[f64],
+        z: &mut [f64],
+        counts: &mut Counts,
+    );
     /// Advance the internal state from time `t` to `t + h`.
-    fn step<E: Equation>(&mut self, eq: &E, t: f64, z: &mut [f64], counts: &mut Counts) -> Result<(), StepError>;
+    fn step<E: Equation>(
+        &mut self,
+        eq: &E,
+        t: f64,
+        z: &mut [f64],
+        counts: &mut Counts,
+    ) -> Result<(), StepError>;
     /// The physical state at the time of `z`.
     fn observe(&self, z: &[f64], x: &mut [f64], v: &mut [f64]);
 }
@@ -124,21 +143,111 @@ struct Entry {
 }
 
 const ENTRIES: &[Entry] = &[
-    Entry { name: "forward-euler", aliases: &["fe", "euler"], update: "y1 = y0 + h f(y0)", build: || (Scheme::RungeKutta(Tableau::forward_euler()), 1, 1) },
-    Entry { name: "midpoint", aliases: &["modified-euler"], update: "y1 = y0 + h f(y0 + h/2 f(y0))", build: || (Scheme::RungeKutta(Tableau::midpoint()), 2, 2) },
-    Entry { name: "heun", aliases: &["explicit-trapezoidal"], update: "y1 = y0 + h/2 (f(y0) + f(y0 + h f(y0)))", build: || (Scheme::RungeKutta(Tableau::heun()), 2, 2) },
-    Entry { name: "rk3", aliases: &["kutta3"], update: "Kutta's third-order tableau", build: || (Scheme::RungeKutta(Tableau::rk3()), 3, 3) },
-    Entry { name: "tvd-rk3", aliases: &["ssprk3"], update: "Shu-Osher: convex combinations of Forward Euler steps", build: || (Scheme::RungeKutta(Tableau::ssprk3()), 3, 3) },
-    Entry { name: "rk4", aliases: &["classic-rk4"], update: "the classic four-stage tableau", build: || (Scheme::RungeKutta(Tableau::rk4()), 4, 4) },
-    Entry { name: "backward-euler", aliases: &["be", "implicit-euler"], update: "y1 = y0 + h f(y1)", build: || (Scheme::RungeKutta(Tableau::backward_euler()), 1, 1) },
-    Entry { name: "trapezoidal", aliases: &["trapezoid", "crank-nicolson"], update: "y1 = y0 + h/2 (f(y0) + f(y1))", build: || (Scheme::RungeKutta(Tableau::trapezoidal()), 2, 2) },
-    Entry { name: "implicit-midpoint", aliases: &["gauss1"], update: "y1 = y0 + h f((y0 + y1)/2)", build: || (Scheme::RungeKutta(Tableau::implicit_midpoint()), 2, 2) },
-    Entry { name: "symplectic-euler", aliases: &["se", "semi-implicit-euler"], update: "v1 = v0 + h a(x0, v0); x1 = x0 + h v1", build: || (Scheme::Partitioned(PartitionedKind::SymplecticEuler), 1, 1) },
-    Entry { name: "symplectic-euler-xv", aliases: &["se-xv"], update: "x1 = x0 + h v0; v1 = v0 + h a(x1, v0)", build: || (Scheme::Partitioned(PartitionedKind::SymplecticEulerXv), 1, 1) },
-    Entry { name: "staggered-euler", aliases: &["staggered", "leapfrog"], update: "v1/2 = v0 + h/2 a0; x(n+1) = x(n) + h v(n+1/2); v(n+3/2) = v(n+1/2) + h a(x(n+1), v(n+1/2)); vN = v(N-1/2) + h/2 a(xN, v(N-1/2))", build: || (Scheme::Partitioned(PartitionedKind::Staggered), 2, 1) },
-    Entry { name: "common-explicit", aliases: &["common"], update: "v1 = v0 + h a(x0, v0); x1 = x0 + h (v0 + v1)/2", build: || (Scheme::Partitioned(PartitionedKind::CommonExplicit), 1, 1) },
-    Entry { name: "implicit-compromise", aliases: &["compromise"], update: "x1 = x0 + h (v0 + v1)/2; v1 = v0 + h a((x0 + x1)/2, v1)", build: || (Scheme::ImplicitCompromise, 2, 1) },
-    Entry { name: "newmark", aliases: &["newmark-beta"], update: "x1 = x0 + h v0 + h^2 ((1/2 - beta) a0 + beta a1); v1 = v0 + h ((1 - gamma) a0 + gamma a1)", build: || (Scheme::Newmark { beta: 0.25, gamma: 0.5 }, 2, 2) },
+    Entry {
+        name: "forward-euler",
+        aliases: &["fe", "euler"],
+        update: "y1 = y0 + h f(y0)",
+        build: || (Scheme::RungeKutta(Tableau::forward_euler()), 1, 1),
+    },
+    Entry {
+        name: "midpoint",
+        aliases: &["modified-euler"],
+        update: "y1 = y0 + h f(y0 + h/2 f(y0))",
+        build: || (Scheme::RungeKutta(Tableau::midpoint()), 2, 2),
+    },
+    Entry {
+        name: "heun",
+        aliases: &["explicit-trapezoidal"],
+        update: "y1 = y0 + h/2 (f(y0) + f(y0 + h f(y0)))",
+        build: || (Scheme::RungeKutta(Tableau::heun()), 2, 2),
+    },
+    Entry {
+        name: "rk3",
+        aliases: &["kutta3"],
+        update: "Kutta's third-order tableau",
+        build: || (Scheme::RungeKutta(Tableau::rk3()), 3, 3),
+    },
+    Entry {
+        name: "tvd-rk3",
+        aliases: &["ssprk3"],
+        update: "Shu-Osher: convex combinations of Forward Euler steps",
+        build: || (Scheme::RungeKutta(Tableau::ssprk3()), 3, 3),
+    },
+    Entry {
+        name: "rk4",
+        aliases: &["classic-rk4"],
+        update: "the classic four-stage tableau",
+        build: || (Scheme::RungeKutta(Tableau::rk4()), 4, 4),
+    },
+    Entry {
+        name: "backward-euler",
+        aliases: &["be", "implicit-euler"],
+        update: "y1 = y0 + h f(y1)",
+        build: || (Scheme::RungeKutta(Tableau::backward_euler()), 1, 1),
+    },
+    Entry {
+        name: "trapezoidal",
+        aliases: &["trapezoid", "crank-nicolson"],
+        update: "y1 = y0 + h/2 (f(y0) + f(y1))",
+        build: || (Scheme::RungeKutta(Tableau::trapezoidal()), 2, 2),
+    },
+    Entry {
+        name: "implicit-midpoint",
+        aliases: &["gauss1"],
+        update: "y1 = y0 + h f((y0 + y1)/2)",
+        build: || (Scheme::RungeKutta(Tableau::implicit_midpoint()), 2, 2),
+    },
+    Entry {
+        name: "symplectic-euler",
+        aliases: &["se", "semi-implicit-euler"],
+        update: "v1 = v0 + h a(x0, v0); x1 = x0 + h v1",
+        build: || (Scheme::Partitioned(PartitionedKind::SymplecticEuler), 1, 1),
+    },
+    Entry {
+        name: "symplectic-euler-xv",
+        aliases: &["se-xv"],
+        update: "x1 = x0 + h v0; v1 = v0 + h a(x1, v0)",
+        build: || {
+            (
+                Scheme::Partitioned(PartitionedKind::SymplecticEulerXv),
+                1,
+                1,
+            )
+        },
+    },
+    Entry {
+        name: "staggered-euler",
+        aliases: &["staggered", "leapfrog"],
+        update: "v1/2 = v0 + h/2 a0; x(n+1) = x(n) + h v(n+1/2); v(n+3/2) = v(n+1/2) + h a(x(n+1), v(n+1/2)); vN = v(N-1/2) + h/2 a(xN, v(N-1/2))",
+        build: || (Scheme::Partitioned(PartitionedKind::Staggered), 2, 1),
+    },
+    Entry {
+        name: "common-explicit",
+        aliases: &["common"],
+        update: "v1 = v0 + h a(x0, v0); x1 = x0 + h (v0 + v1)/2",
+        build: || (Scheme::Partitioned(PartitionedKind::CommonExplicit), 1, 1),
+    },
+    Entry {
+        name: "implicit-compromise",
+        aliases: &["compromise"],
+        update: "x1 = x0 + h (v0 + v1)/2; v1 = v0 + h a((x0 + x1)/2, v1)",
+        build: || (Scheme::ImplicitCompromise, 2, 1),
+    },
+    Entry {
+        name: "newmark",
+        aliases: &["newmark-beta"],
+        update: "x1 = x0 + h v0 + h^2 ((1/2 - beta) a0 + beta a1); v1 = v0 + h ((1 - gamma) a0 + gamma a1)",
+        build: || {
+            (
+                Scheme::Newmark {
+                    beta: 0.25,
+                    gamma: 0.5,
+                },
+                2,
+                2,
+            )
+        },
+    },
 ];
 
 /// The methods of the lecture notes (what `-m notes`, the default, stands for).
@@ -170,7 +279,10 @@ pub struct MethodOptions {
 
 impl Default for MethodOptions {
     fn default() -> Self {
-        MethodOptions { beta: 0.25, gamma: 0.5 }
+        MethodOptions {
+            beta: 0.25,
+            gamma: 0.5,
+        }
     }
 }
 
@@ -192,7 +304,12 @@ impl Method {
             .find(|e| e.name == name || e.aliases.contains(&name))
             .ok_or_else(|| Error::UnknownMethod {
                 name: name.to_string(),
-                suggestion: crate::error::suggest(name, ENTRIES.iter().flat_map(|e| std::iter::once(e.name).chain(e.aliases.iter().copied()))),
+                suggestion: crate::error::suggest(
+                    name,
+                    ENTRIES
+                        .iter()
+                        .flat_map(|e| std::iter::once(e.name).chain(e.aliases.iter().copied())),
+                ),
             })?;
         let (mut scheme, mut order, mut order_damped) = (entry.build)();
         if let Scheme::Newmark { beta, gamma } = &mut scheme {
@@ -200,7 +317,11 @@ impl Method {
                 return Err(Error::invalid("--beta", opts.beta, "a finite number >= 0"));
             }
             if !(opts.gamma.is_finite() && opts.gamma >= 0.0) {
-                return Err(Error::invalid("--gamma", opts.gamma, "a finite number >= 0"));
+                return Err(Error::invalid(
+                    "--gamma",
+                    opts.gamma,
+                    "a finite number >= 0",
+                ));
             }
             (*beta, *gamma) = (opts.beta, opts.gamma);
             // Newmark is second order exactly when gamma = 1/2 (Hughes, *The Finite Element
@@ -209,10 +330,18 @@ impl Method {
             order_damped = order;
         }
         let name = match scheme {
-            Scheme::Newmark { beta, gamma } if (beta, gamma) != (0.25, 0.5) => format!("newmark(beta={beta},gamma={gamma})"),
+            Scheme::Newmark { beta, gamma } if (beta, gamma) != (0.25, 0.5) => {
+                format!("newmark(beta={beta},gamma={gamma})")
+            }
             _ => entry.name.to_string(),
         };
-        Ok(Method { name, scheme, order: Some(order), order_damped: Some(order_damped), warnings: Vec::new() })
+        Ok(Method {
+            name,
+            scheme,
+            order: Some(order),
+            order_damped: Some(order_damped),
+            warnings: Vec::new(),
+        })
     }
 
     /// Parse a comma-separated list (`fe,rk4`) or `all`.
@@ -220,7 +349,11 @@ impl Method {
         let mut out = Vec::new();
         for part in list.split(',').map(str::trim) {
             if part.is_empty() {
-                return Err(Error::invalid("--methods", list, "a comma-separated list of method names, or 'all'"));
+                return Err(Error::invalid(
+                    "--methods",
+                    list,
+                    "a comma-separated list of method names, or 'all'",
+                ));
             }
             if part == "all" {
                 for n in all_names() {
@@ -279,7 +412,9 @@ impl Method {
             }
         };
         Ok(match &self.scheme {
-            Scheme::RungeKutta(t) if t.is_explicit() => AnyStepper::ExplicitRk(ExplicitRk::new(t, nx, nv)),
+            Scheme::RungeKutta(t) if t.is_explicit() => {
+                AnyStepper::ExplicitRk(ExplicitRk::new(t, nx, nv))
+            }
             Scheme::RungeKutta(t) => AnyStepper::ImplicitRk(ImplicitRk::new(t, nx, nv)),
             Scheme::Partitioned(kind) => {
                 second_order()?;
@@ -314,7 +449,14 @@ impl Method {
 /// The catalogue shown by `teq methods`.
 pub fn catalogue() -> Vec<MethodInfo> {
     let opts = MethodOptions::default();
-    all_names().into_iter().map(|n| Method::from_name(n, &opts).expect("catalogue names resolve").info()).collect()
+    all_names()
+        .into_iter()
+        .map(|n| {
+            Method::from_name(n, &opts)
+                .expect("catalogue names resolve")
+                .info()
+        })
+        .collect()
 }
 
 /// A stepper of any kind; [`with_stepper!`](crate::with_stepper) opens it into its concrete
@@ -356,7 +498,14 @@ mod tests {
     #[test]
     fn names_and_aliases_resolve() {
         let o = MethodOptions::default();
-        for (alias, name) in [("fe", "forward-euler"), ("modified-euler", "midpoint"), ("ssprk3", "tvd-rk3"), ("be", "backward-euler"), ("crank-nicolson", "trapezoidal"), ("trapezoid", "trapezoidal")] {
+        for (alias, name) in [
+            ("fe", "forward-euler"),
+            ("modified-euler", "midpoint"),
+            ("ssprk3", "tvd-rk3"),
+            ("be", "backward-euler"),
+            ("crank-nicolson", "trapezoidal"),
+            ("trapezoid", "trapezoidal"),
+        ] {
             assert_eq!(Method::from_name(alias, &o).unwrap().name, name);
         }
         assert_eq!(Method::parse_list("all", &o).unwrap().len(), ENTRIES.len());
@@ -364,19 +513,41 @@ mod tests {
 
     #[test]
     fn unknown_method_suggests_nearest() {
-        let e = Method::from_name("rk5", &MethodOptions::default()).unwrap_err().to_string();
-        assert!(e.contains("'rk5'") && e.contains("did you mean 'rk4'"), "{e}");
-        let e = Method::from_name("symplectc-euler", &MethodOptions::default()).unwrap_err().to_string();
+        let e = Method::from_name("rk5", &MethodOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("'rk5'") && e.contains("did you mean 'rk4'"),
+            "{e}"
+        );
+        let e = Method::from_name("symplectc-euler", &MethodOptions::default())
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("did you mean 'symplectic-euler'"), "{e}");
     }
 
     #[test]
     fn partitioned_schemes_refuse_first_order_equations() {
         let o = MethodOptions::default();
-        for n in ["symplectic-euler", "staggered-euler", "newmark", "implicit-compromise"] {
-            let e = Method::from_name(n, &o).unwrap().stepper("scalar", 0, 1).err().unwrap().to_string();
+        for n in [
+            "symplectic-euler",
+            "staggered-euler",
+            "newmark",
+            "implicit-compromise",
+        ] {
+            let e = Method::from_name(n, &o)
+                .unwrap()
+                .stepper("scalar", 0, 1)
+                .err()
+                .unwrap()
+                .to_string();
             assert!(e.contains(n) && e.contains("scalar"), "{e}");
         }
-        assert!(Method::from_name("rk4", &o).unwrap().stepper("scalar", 0, 1).is_ok());
+        assert!(
+            Method::from_name("rk4", &o)
+                .unwrap()
+                .stepper("scalar", 0, 1)
+                .is_ok()
+        );
     }
 }

@@ -32,7 +32,12 @@ pub struct ExplicitPartitioned {
 
 impl ExplicitPartitioned {
     pub fn new(kind: PartitionedKind, n: usize) -> Self {
-        ExplicitPartitioned { kind, n, h: 0.0, a: vec![0.0; n] }
+        ExplicitPartitioned {
+            kind,
+            n,
+            h: 0.0,
+            a: vec![0.0; n],
+        }
     }
 }
 
@@ -44,12 +49,25 @@ impl Stepper for ExplicitPartitioned {
         }
     }
 
-    fn prepare<E: Equation>(&mut self, _eq: &E, h: f64, _counts: &mut Counts) -> Result<(), StepError> {
+    fn prepare<E: Equation>(
+        &mut self,
+        _eq: &E,
+        h: f64,
+        _counts: &mut Counts,
+    ) -> Result<(), StepError> {
         self.h = h;
         Ok(())
     }
 
-    fn start<E: Equation>(&mut self, eq: &E, t0: f64, x0: &[f64], v0: &[f64], z: &mut [f64], counts: &mut Counts) {
+    fn start<E: Equation>(
+        &mut self,
+        eq: &E,
+        t0: f64,
+        x0: &[f64],
+        v0: &[f64],
+        z: &mut [f64],
+        counts: &mut Counts,
+    ) {
         let n = self.n;
         z[..n].copy_from_slice(x0);
         z[n..2 * n].copy_from_slice(v0);
@@ -62,7 +80,13 @@ impl Stepper for ExplicitPartitioned {
     }
 
     #[inline]
-    fn step<E: Equation>(&mut self, eq: &E, t: f64, z: &mut [f64], counts: &mut Counts) -> Result<(), StepError> {
+    fn step<E: Equation>(
+        &mut self,
+        eq: &E,
+        t: f64,
+        z: &mut [f64],
+        counts: &mut Counts,
+    ) -> Result<(), StepError> {
         let (n, h) = (self.n, self.h);
         let (x, rest) = z.split_at_mut(n);
         let v = &mut rest[..n];

@@ -46,18 +46,30 @@ impl Tableau {
 
     /// Explicit midpoint ("modified Euler" in the notes): `K2 = f(y0 + h/2 K1)`, `y1 = y0 + h K2`.
     pub fn midpoint() -> Self {
-        Self::new(vec![vec![0.0, 0.0], vec![0.5, 0.0]], vec![0.0, 1.0], vec![0.0, 0.5])
+        Self::new(
+            vec![vec![0.0, 0.0], vec![0.5, 0.0]],
+            vec![0.0, 1.0],
+            vec![0.0, 0.5],
+        )
     }
 
     /// Heun's method (explicit trapezoid): `y1 = y0 + h/2 (f(y0) + f(y0 + h f(y0)))`.
     pub fn heun() -> Self {
-        Self::new(vec![vec![0.0, 0.0], vec![1.0, 0.0]], vec![0.5, 0.5], vec![0.0, 1.0])
+        Self::new(
+            vec![vec![0.0, 0.0], vec![1.0, 0.0]],
+            vec![0.5, 0.5],
+            vec![0.0, 1.0],
+        )
     }
 
     /// Kutta's third-order method (Kutta 1901; Hairer-Norsett-Wanner Table II.1.1).
     pub fn rk3() -> Self {
         Self::new(
-            vec![vec![0.0, 0.0, 0.0], vec![0.5, 0.0, 0.0], vec![-1.0, 2.0, 0.0]],
+            vec![
+                vec![0.0, 0.0, 0.0],
+                vec![0.5, 0.0, 0.0],
+                vec![-1.0, 2.0, 0.0],
+            ],
             vec![1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0],
             vec![0.0, 0.5, 1.0],
         )
@@ -70,7 +82,11 @@ impl Tableau {
     /// Its Butcher form is `c = (0, 1, 1/2)`, `a21 = 1`, `a31 = a32 = 1/4`, `b = (1/6, 1/6, 2/3)`.
     pub fn ssprk3() -> Self {
         Self::new(
-            vec![vec![0.0, 0.0, 0.0], vec![1.0, 0.0, 0.0], vec![0.25, 0.25, 0.0]],
+            vec![
+                vec![0.0, 0.0, 0.0],
+                vec![1.0, 0.0, 0.0],
+                vec![0.25, 0.25, 0.0],
+            ],
             vec![1.0 / 6.0, 1.0 / 6.0, 2.0 / 3.0],
             vec![0.0, 1.0, 0.5],
         )
@@ -98,7 +114,11 @@ impl Tableau {
     /// The trapezoidal rule `y1 = y0 + h/2 (f(y0) + f(y1))` as the two-stage Lobatto IIIA
     /// tableau (its first stage is explicit).
     pub fn trapezoidal() -> Self {
-        Self::new(vec![vec![0.0, 0.0], vec![0.5, 0.5]], vec![0.5, 0.5], vec![0.0, 1.0])
+        Self::new(
+            vec![vec![0.0, 0.0], vec![0.5, 0.5]],
+            vec![0.5, 0.5],
+            vec![0.0, 1.0],
+        )
     }
 
     /// The implicit midpoint rule `y1 = y0 + h f((y0 + y1)/2)` (Gauss-Legendre, one stage).
@@ -137,7 +157,9 @@ pub fn load(path: &Path) -> Result<LoadedTableau> {
         message,
     };
     let text = std::fs::read_to_string(path).map_err(|e| err("file", e.to_string()))?;
-    let is_json = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    let is_json = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
     let parsed: TableauFile = if is_json {
         serde_json::from_str(&text).map_err(|e| err("json", e.to_string()))?
     } else {
@@ -148,19 +170,34 @@ pub fn load(path: &Path) -> Result<LoadedTableau> {
         return Err(err("b", "must have at least one entry".into()));
     }
     if parsed.a.len() != s {
-        return Err(err("a", format!("has {} rows but b has {s} entries; a must be {s} x {s}", parsed.a.len())));
+        return Err(err(
+            "a",
+            format!(
+                "has {} rows but b has {s} entries; a must be {s} x {s}",
+                parsed.a.len()
+            ),
+        ));
     }
     for (i, row) in parsed.a.iter().enumerate() {
         if row.len() != s {
-            return Err(err(&format!("a[{i}]"), format!("has {} entries; a must be square, {s} x {s}", row.len())));
+            return Err(err(
+                &format!("a[{i}]"),
+                format!("has {} entries; a must be square, {s} x {s}", row.len()),
+            ));
         }
     }
     if parsed.c.len() != s {
-        return Err(err("c", format!("has {} entries but b has {s}", parsed.c.len())));
+        return Err(err(
+            "c",
+            format!("has {} entries but b has {s}", parsed.c.len()),
+        ));
     }
     let finite = |name: &str, v: &[f64]| -> Result<()> {
         match v.iter().position(|x| !x.is_finite()) {
-            Some(i) => Err(err(&format!("{name}[{i}]"), format!("{} is not finite", v[i]))),
+            Some(i) => Err(err(
+                &format!("{name}[{i}]"),
+                format!("{} is not finite", v[i]),
+            )),
             None => Ok(()),
         }
     };
@@ -214,7 +251,10 @@ mod tests {
             (3, sum(&|i| b[i] * ac(i)) - 1.0 / 6.0),
             (4, sum(&|i| b[i] * c[i].powi(3)) - 0.25),
             (4, sum(&|i| b[i] * c[i] * ac(i)) - 0.125),
-            (4, sum(&|i| b[i] * sum(&|j| a(i, j) * c[j] * c[j])) - 1.0 / 12.0),
+            (
+                4,
+                sum(&|i| b[i] * sum(&|j| a(i, j) * c[j] * c[j])) - 1.0 / 12.0,
+            ),
             (4, sum(&|i| b[i] * aac(i)) - 1.0 / 24.0),
         ]
     }
@@ -239,7 +279,12 @@ mod tests {
                 }
             }
             // One condition of order p + 1 fails, so the order is exactly p.
-            assert!(order_conditions(&t).iter().any(|&(q, r)| q == p + 1 && r.abs() > 1e-6) || p == 4);
+            assert!(
+                order_conditions(&t)
+                    .iter()
+                    .any(|&(q, r)| q == p + 1 && r.abs() > 1e-6)
+                    || p == 4
+            );
         }
     }
 
@@ -252,7 +297,10 @@ mod tests {
 
     #[test]
     fn loads_toml_and_json() {
-        let (_d, p) = write("h.toml", "name = \"heun\"\norder = 2\na = [[0, 0], [1, 0]]\nb = [0.5, 0.5]\nc = [0, 1]\n");
+        let (_d, p) = write(
+            "h.toml",
+            "name = \"heun\"\norder = 2\na = [[0, 0], [1, 0]]\nb = [0.5, 0.5]\nc = [0, 1]\n",
+        );
         let t = load(&p).unwrap();
         assert_eq!(t.tableau, Tableau::heun());
         assert_eq!(t.order, Some(2));
@@ -268,7 +316,10 @@ mod tests {
             ("a = [[0, 0], [1]]\nb = [0.5, 0.5]\nc = [0, 1]\n", "a[1]"),
             ("a = [[0, 0], [1, 0]]\nb = [0.5, 0.5]\nc = [0]\n", "c"),
             ("a = []\nb = []\nc = []\n", "b"),
-            ("a = [[0, 0], [nan, 0]]\nb = [0.5, 0.5]\nc = [0, 1]\n", "a[1][0]"),
+            (
+                "a = [[0, 0], [nan, 0]]\nb = [0.5, 0.5]\nc = [0, 1]\n",
+                "a[1][0]",
+            ),
             ("a = [[0]]\nb = [1]\n", "toml"),
             ("a = [[0]]\nb = [1]\nc = [0]\nextra = 1\n", "toml"),
         ];
@@ -277,13 +328,18 @@ mod tests {
             let e = load(&p).unwrap_err().to_string();
             assert!(e.contains("bad.toml") && e.contains(field), "{text:?}: {e}");
         }
-        let e = load(Path::new("/no/such/file.toml")).unwrap_err().to_string();
+        let e = load(Path::new("/no/such/file.toml"))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("/no/such/file.toml"), "{e}");
     }
 
     #[test]
     fn warns_when_c_is_not_the_row_sum() {
-        let (_d, p) = write("w.toml", "a = [[0, 0], [1, 0]]\nb = [0.5, 0.5]\nc = [0, 0.9]\n");
+        let (_d, p) = write(
+            "w.toml",
+            "a = [[0, 0], [1, 0]]\nb = [0.5, 0.5]\nc = [0, 0.9]\n",
+        );
         let t = load(&p).unwrap();
         assert_eq!(t.warnings.len(), 1, "{:?}", t.warnings);
     }

@@ -91,7 +91,10 @@ fn write_stdout(bytes: &[u8]) -> anyhow::Result<()> {
 
 /// Create `path` whole or not at all: `fill` writes into a temporary file in the same folder,
 /// which replaces `path` only when `fill` succeeded.
-pub fn write_file_atomic(path: &Path, fill: impl FnOnce(&mut std::fs::File) -> anyhow::Result<()>) -> anyhow::Result<()> {
+pub fn write_file_atomic(
+    path: &Path,
+    fill: impl FnOnce(&mut std::fs::File) -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
@@ -100,7 +103,9 @@ pub fn write_file_atomic(path: &Path, fill: impl FnOnce(&mut std::fs::File) -> a
         .prefix(".teq-")
         .tempfile_in(dir)
         .with_context(|| format!("could not create output file '{}'", path.display()))?;
-    fill(tmp.as_file_mut()).with_context(|| format!("could not write output file '{}'", path.display()))?;
-    tmp.persist(path).with_context(|| format!("could not create output file '{}'", path.display()))?;
+    fill(tmp.as_file_mut())
+        .with_context(|| format!("could not write output file '{}'", path.display()))?;
+    tmp.persist(path)
+        .with_context(|| format!("could not create output file '{}'", path.display()))?;
     Ok(())
 }

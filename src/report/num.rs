@@ -94,9 +94,17 @@ mod tests {
 
     #[test]
     fn non_finite_values_are_strings_not_null() {
-        let j = serde_json::to_string(&T { a: f64::INFINITY, b: Some(f64::NAN) }).unwrap();
+        let j = serde_json::to_string(&T {
+            a: f64::INFINITY,
+            b: Some(f64::NAN),
+        })
+        .unwrap();
         assert_eq!(j, r#"{"a":"inf","b":"nan"}"#);
-        let j = serde_json::to_string(&T { a: -f64::INFINITY, b: None }).unwrap();
+        let j = serde_json::to_string(&T {
+            a: -f64::INFINITY,
+            b: None,
+        })
+        .unwrap();
         assert_eq!(j, r#"{"a":"-inf","b":null}"#);
     }
 

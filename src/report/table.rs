@@ -11,7 +11,10 @@ pub struct Table {
 
 impl Table {
     pub fn new(headers: &[&str]) -> Self {
-        Table { headers: headers.iter().map(|s| s.to_string()).collect(), ..Default::default() }
+        Table {
+            headers: headers.iter().map(|s| s.to_string()).collect(),
+            ..Default::default()
+        }
     }
 
     fn widths(&self) -> Vec<usize> {
@@ -37,9 +40,15 @@ impl Table {
                 .iter()
                 .enumerate()
                 .map(|(i, c)| {
-                    let numeric = c.starts_with(|ch: char| ch.is_ascii_digit() || ch == '-' || ch == '.') && c.len() > 1
+                    let numeric = c
+                        .starts_with(|ch: char| ch.is_ascii_digit() || ch == '-' || ch == '.')
+                        && c.len() > 1
                         || c.chars().all(|ch| ch.is_ascii_digit());
-                    if numeric { format!("{c:>w$}", w = w[i]) } else { format!("{c:<w$}", w = w[i]) }
+                    if numeric {
+                        format!("{c:>w$}", w = w[i])
+                    } else {
+                        format!("{c:<w$}", w = w[i])
+                    }
                 })
                 .collect();
             s.push_str(parts.join("  ").trim_end());
@@ -66,10 +75,19 @@ impl Table {
             s.push_str(&format!("**{t}**\n\n"));
         }
         let esc = |c: &String| c.replace('|', "\\|");
-        s.push_str(&format!("| {} |\n", self.headers.iter().map(esc).collect::<Vec<_>>().join(" | ")));
-        s.push_str(&format!("|{}\n", self.headers.iter().map(|_| "---|").collect::<String>()));
+        s.push_str(&format!(
+            "| {} |\n",
+            self.headers.iter().map(esc).collect::<Vec<_>>().join(" | ")
+        ));
+        s.push_str(&format!(
+            "|{}\n",
+            self.headers.iter().map(|_| "---|").collect::<String>()
+        ));
         for row in &self.rows {
-            s.push_str(&format!("| {} |\n", row.iter().map(esc).collect::<Vec<_>>().join(" | ")));
+            s.push_str(&format!(
+                "| {} |\n",
+                row.iter().map(esc).collect::<Vec<_>>().join(" | ")
+            ));
         }
         if !self.notes.is_empty() {
             s.push('\n');
