@@ -1,9 +1,12 @@
 //! Analyses: they run methods and return data; they never print.
 
+pub mod limits;
 pub mod order;
 pub mod run;
+pub mod ssp;
 pub mod stepmap;
 pub mod sweep;
+pub mod theory;
 
 use crate::error::{Error, Result};
 

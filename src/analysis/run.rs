@@ -12,6 +12,11 @@ use crate::methods::{Counts, StepError, Stepper};
 /// reports "overflow at step N".
 pub const OVERFLOW: f64 = 1e150;
 
+/// Monitored values smaller than this are treated as zero when counting sign changes: so far
+/// below the initial size the arithmetic runs in subnormal numbers and has lost its relative
+/// precision, so a sign there is rounding, not the method.
+pub const SIGN_FLOOR: f64 = 1e-250;
+
 /// Fewest times at which the error against the exact solution is sampled (every step when
 /// the run is shorter).
 pub const MIN_SAMPLES: u64 = 1000;
@@ -158,7 +163,7 @@ pub fn integrate<E: Equation, S: Stepper>(
             if monitor.is_some() {
                 stepper.observe(&z, &mut x, &mut v);
                 let s = monitored(&x, &v);
-                if s != 0.0 {
+                if s.abs() > SIGN_FLOOR {
                     if last_sign != 0.0 && s.signum() != last_sign {
                         sign_changes += 1;
                     }

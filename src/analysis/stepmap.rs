@@ -15,6 +15,10 @@ use crate::methods::{Counts, StepError, Stepper};
 /// Spectral radius allowed above 1 before a map counts as growing: a few hundred rounding
 /// errors of the probed entries, far below any growth a run could see.
 pub const RHO_TOL: f64 = 1e-12;
+/// The largest tolerance on the radius, reached at scaled steps near 3e4: an explicit
+/// method there has a radius far above 1, an implicit one that is really unstable at
+/// infinity by less than this is called stable.
+pub const MAX_TOL: f64 = 1e-3;
 /// Eigenvalues closer than this are one cluster when deciding whether a unit-modulus
 /// eigenvalue is defective (a defective double eigenvalue splits by about sqrt(eps)).
 pub const CLUSTER_TOL: f64 = 1e-6;
@@ -24,6 +28,12 @@ pub const CLUSTER_TOL: f64 = 1e-6;
 pub struct StepMap {
     pub matrix: DMatrix<f64>,
     pub offset: DVector<f64>,
+    /// How much rounding the probed entries may carry, in units of [`RHO_TOL`]:
+    /// `(1 + s)^2` with `s = h sqrt|da/dx| + h |da/dv|` the scaled step. A step combines
+    /// terms up to `h^2 |da/dx|` times the state that cancel to O(1) (the trapezoidal rule's
+    /// `a0 + a1` at large steps loses about eps s^2); a stability verdict must not read that
+    /// noise as growth.
+    pub rounding: f64,
 }
 
 /// Probe the stepper at step `h`. Fails if the stepper cannot take the step (a singular
@@ -48,7 +58,16 @@ pub fn probe<E: Equation, S: Stepper>(
             matrix[(r, i)] = zr - offset[r];
         }
     }
-    Ok(StepMap { matrix, offset })
+    let (nx, nv) = (eq.dim_x(), eq.dim_v());
+    let (mut jx, mut jv) = (DMatrix::zeros(nv, nx), DMatrix::zeros(nv, nv));
+    eq.jacobian(0.0, &vec![0.0; nx], &vec![0.0; nv], &mut jx, &mut jv);
+    let jx_max = if nx > 0 { jx.amax() } else { 0.0 };
+    let scaled = h * jx_max.sqrt() + h * jv.amax();
+    Ok(StepMap {
+        matrix,
+        offset,
+        rounding: (1.0 + scaled).powi(2),
+    })
 }
 
 /// Eigenvalues of a one-step map and what they say about stability.
@@ -59,12 +78,15 @@ pub struct Spectrum {
     pub radius: f64,
     /// Some eigenvalue of modulus 1 belongs to a Jordan block (linear growth).
     pub defective_unit: bool,
+    /// How far above 1 the radius may be and still count as 1: [`RHO_TOL`] times the
+    /// probe's rounding factor, at most [`MAX_TOL`].
+    pub tol: f64,
 }
 
 impl Spectrum {
     /// Stable: no eigenvalue outside the unit circle and none on it that is defective.
     pub fn is_stable(&self) -> bool {
-        self.radius <= 1.0 + RHO_TOL && !self.defective_unit
+        self.radius <= 1.0 + self.tol && !self.defective_unit
     }
 
     fn unbounded() -> Self {
@@ -72,6 +94,7 @@ impl Spectrum {
             eigenvalues: Vec::new(),
             radius: f64::INFINITY,
             defective_unit: false,
+            tol: RHO_TOL,
         }
     }
 }
@@ -80,7 +103,14 @@ impl Spectrum {
 /// balancing (so that a stiff map with entries of very different sizes keeps its accuracy).
 /// Non-finite input is reported as an unbounded spectrum instead of looping; a decomposition
 /// that does not converge is retried after a fixed orthogonal similarity.
-pub fn spectrum(m: &DMatrix<f64>) -> Result<Spectrum> {
+pub fn spectrum(map: &StepMap) -> Result<Spectrum> {
+    let mut s = matrix_spectrum(&map.matrix)?;
+    s.tol = (RHO_TOL * map.rounding).min(MAX_TOL);
+    Ok(s)
+}
+
+/// [`spectrum`] of a bare matrix, with the tolerance [`RHO_TOL`].
+pub fn matrix_spectrum(m: &DMatrix<f64>) -> Result<Spectrum> {
     if m.iter().any(|v| !v.is_finite()) {
         return Ok(Spectrum::unbounded());
     }
@@ -94,6 +124,7 @@ pub fn spectrum(m: &DMatrix<f64>) -> Result<Spectrum> {
         eigenvalues,
         radius,
         defective_unit,
+        tol: RHO_TOL,
     })
 }
 
@@ -160,21 +191,21 @@ mod tests {
     #[test]
     fn jordan_block_on_the_unit_circle_is_defective() {
         let j = DMatrix::from_row_slice(2, 2, &[-1.0, 1.0, 0.0, -1.0]);
-        let s = spectrum(&j).unwrap();
+        let s = matrix_spectrum(&j).unwrap();
         assert!((s.radius - 1.0).abs() < 1e-7);
         assert!(s.defective_unit && !s.is_stable());
         let d = DMatrix::from_row_slice(2, 2, &[-1.0, 0.0, 0.0, -1.0]);
-        let s = spectrum(&d).unwrap();
+        let s = matrix_spectrum(&d).unwrap();
         assert!(!s.defective_unit && s.is_stable());
     }
 
     #[test]
     fn permutation_and_non_finite_matrices_do_not_hang() {
         let p = DMatrix::from_row_slice(3, 3, &[0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0]);
-        let s = spectrum(&p).unwrap();
+        let s = matrix_spectrum(&p).unwrap();
         assert!((s.radius - 1.0).abs() < 1e-12 && s.is_stable(), "{s:?}");
         let bad = DMatrix::from_row_slice(2, 2, &[f64::NAN, 0.0, 0.0, 1.0]);
-        assert!(!spectrum(&bad).unwrap().is_stable());
+        assert!(!matrix_spectrum(&bad).unwrap().is_stable());
     }
 
     #[test]
@@ -182,7 +213,7 @@ mod tests {
         // A rotation in unscaled coordinates (x, v) with sqrt(K) = 1e4.
         let (w, th) = (1e4, 0.3f64);
         let m = DMatrix::from_row_slice(2, 2, &[th.cos(), th.sin() / w, -w * th.sin(), th.cos()]);
-        let s = spectrum(&m).unwrap();
+        let s = matrix_spectrum(&m).unwrap();
         assert!((s.radius - 1.0).abs() < 1e-14, "{}", s.radius - 1.0);
     }
 }

@@ -140,7 +140,7 @@ pub fn row(method: &Method, equation: &AnyEquation, dt: f64, steps: u64) -> Resu
         } else if e.is_linear() {
             let stepper = method.stepper(equation.name(), e.dim_x(), e.dim_v())?;
             with_stepper!(stepper, s => match probe(e, &mut s, dt) {
-                Ok(map) => Some(spectrum(&map.matrix)?.is_stable()),
+                Ok(map) => Some(spectrum(&map)?.is_stable()),
                 Err(_) => None,
             })
         } else {

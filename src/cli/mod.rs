@@ -3,6 +3,7 @@
 //! numerics run.
 
 mod catalogue;
+mod limits;
 mod sweep;
 
 use std::path::PathBuf;
@@ -32,6 +33,8 @@ pub enum Command {
     Equations(catalogue::CatalogueArgs),
     /// Integrate each method at each step of a grid and report errors, growth and status.
     Sweep(Box<sweep::SweepArgs>),
+    /// Stability, monotonicity and damping limits, measured and beside their closed forms.
+    Limits(Box<limits::LimitsArgs>),
 }
 
 /// Run a parsed command line. Ok(code) is 0 on success, 1 when a check failed.
@@ -40,6 +43,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Methods(a) => catalogue::methods(a),
         Command::Equations(a) => catalogue::equations(a),
         Command::Sweep(a) => sweep::run(*a),
+        Command::Limits(a) => limits::run(*a),
     }
 }
 

@@ -22,8 +22,8 @@ use nalgebra::{Cholesky, DMatrix, DVector, Dyn, LU};
 use super::{Counts, StepError, Stepper, Tableau};
 use crate::equations::Equation;
 
-/// Relative tolerance of Newton's iteration on a nonlinear force: stop when the update is
-/// below `NEWTON_TOL (1 + |W|)` in the max norm (the error is then of its square).
+/// Relative tolerance of Newton's iteration on a nonlinear force (see `converged`); with
+/// quadratic convergence the error left is of the order of its square.
 pub const NEWTON_TOL: f64 = 1e-10;
 /// Newton iterations allowed per step before the step reports non-convergence.
 pub const NEWTON_MAX_ITER: u32 = 50;
@@ -49,7 +49,7 @@ impl Factor {
         }
     }
 
-    fn solve_mut(&self, b: &mut DVector<f64>) -> bool {
+    fn solve_mut(&self, b: &mut nalgebra::DVectorViewMut<f64>) -> bool {
         match self {
             Factor::Cholesky(c) => {
                 c.solve_mut(b);
@@ -61,6 +61,13 @@ impl Factor {
 }
 
 /// Solves the stage equations described in the module documentation.
+///
+/// When the coefficients are lower triangular (diagonally implicit methods, and the
+/// trapezoidal rule's Lobatto IIIA form with its explicit first stage) the stages are solved
+/// one after another with n x n matrices `I - h Cv_ii Jv - h^2 Cx_ii Jx`, and a stage with
+/// zero diagonal is explicit. This is cheaper, and it keeps partial pivoting away from the
+/// large off-diagonal blocks that would otherwise cost digits at large steps. Other tableaux
+/// are solved as one coupled system of size s n.
 pub(crate) struct StageSolver {
     s: usize,
     nx: usize,
@@ -72,6 +79,7 @@ pub(crate) struct StageSolver {
     hcv: Vec<f64>,
     h: f64,
     linear: bool,
+    triangular: bool,
     /// Predictors, filled by the stepper before `solve`.
     pub px: Vec<f64>,
     pub pv: Vec<f64>,
@@ -82,14 +90,18 @@ pub(crate) struct StageSolver {
     r: DVector<f64>,
     jx: DMatrix<f64>,
     jv: DMatrix<f64>,
+    /// The coupled matrix (s n x s n), or one diagonal block (n x n) when triangular.
     mat: DMatrix<f64>,
-    factor: Option<Factor>,
+    /// One factor for the coupled system, or one per implicit stage when triangular.
+    factors: Vec<Option<Factor>>,
 }
 
 impl StageSolver {
     /// `cx` and `cv` are s x s row-major; `ct` the stage time fractions.
     pub fn new(s: usize, nx: usize, nv: usize, cx: Vec<f64>, cv: Vec<f64>, ct: Vec<f64>) -> Self {
-        let m = s * nv;
+        let triangular =
+            (0..s).all(|i| (i + 1..s).all(|j| cx[i * s + j] == 0.0 && cv[i * s + j] == 0.0));
+        let m = if triangular { nv } else { s * nv };
         StageSolver {
             s,
             nx,
@@ -101,17 +113,24 @@ impl StageSolver {
             ct,
             h: 0.0,
             linear: false,
+            triangular,
             px: vec![0.0; s * nx],
             pv: vec![0.0; s * nv],
             xs: vec![0.0; s * nx],
             vs: vec![0.0; s * nv],
-            w: DVector::zeros(m),
-            r: DVector::zeros(m),
+            w: DVector::zeros(s * nv),
+            r: DVector::zeros(s * nv),
             jx: DMatrix::zeros(nv, nx),
             jv: DMatrix::zeros(nv, nv),
             mat: DMatrix::zeros(m, m),
-            factor: None,
+            factors: (0..if triangular { s } else { 1 }).map(|_| None).collect(),
         }
+    }
+
+    /// Whether stage i of a triangular system is explicit (zero diagonal coefficients).
+    fn explicit_stage(&self, i: usize) -> bool {
+        let ii = i * self.s + i;
+        self.triangular && self.cx[ii] == 0.0 && self.cv[ii] == 0.0
     }
 
     pub fn prepare<E: Equation>(
@@ -129,50 +148,103 @@ impl StageSolver {
         }
         self.linear = eq.is_linear();
         self.w.fill(0.0);
-        self.factor = None;
+        self.factors.iter_mut().for_each(|f| *f = None);
         if self.linear {
-            // The Jacobian of an affine force is the same everywhere: evaluate it once.
+            // The Jacobian of an affine force is the same everywhere: evaluate it once and
+            // factor every matrix now.
             self.xs.fill(0.0);
             self.vs.fill(0.0);
-            self.assemble(eq, 0.0, counts, true);
-            self.factor = Some(Factor::new(&self.mat)?);
-            counts.factorizations += 1;
+            self.jacobian(eq, 0.0, 0, counts);
+            if self.triangular {
+                for i in 0..self.s {
+                    if !self.explicit_stage(i) {
+                        self.assemble_block(i);
+                        self.factors[i] = Some(Factor::new(&self.mat)?);
+                        counts.factorizations += 1;
+                    }
+                }
+            } else {
+                self.assemble_coupled(eq, 0.0, counts, true);
+                self.factors[0] = Some(Factor::new(&self.mat)?);
+                counts.factorizations += 1;
+            }
         }
         Ok(())
     }
 
-    /// Newton matrix `I - h Cv (x) Jv_i - h^2 Cx (x) Jx_i`, Jacobians at the stage arguments
-    /// (one evaluation for all stages when `same` is set).
-    fn assemble<E: Equation>(&mut self, eq: &E, t: f64, counts: &mut Counts, same: bool) {
+    fn jacobian<E: Equation>(&mut self, eq: &E, t: f64, i: usize, counts: &mut Counts) {
+        let (nx, nv) = (self.nx, self.nv);
+        eq.jacobian(
+            t + self.ct[i] * self.h,
+            &self.xs[i * nx..(i + 1) * nx],
+            &self.vs[i * nv..(i + 1) * nv],
+            &mut self.jx,
+            &mut self.jv,
+        );
+        counts.jacobian_evals += 1;
+    }
+
+    /// Write block (i, j) of `I - h Cv (x) Jv - h^2 Cx (x) Jx` at offset (ro, co) of `mat`.
+    fn write_block(&mut self, i: usize, j: usize, ro: usize, co: usize) {
         let (s, nx, nv) = (self.s, self.nx, self.nv);
-        self.mat.fill(0.0);
-        for i in 0..s {
-            if i == 0 || !same {
-                eq.jacobian(
-                    t + self.ct[i] * self.h,
-                    &self.xs[i * nx..(i + 1) * nx],
-                    &self.vs[i * nv..(i + 1) * nv],
-                    &mut self.jx,
-                    &mut self.jv,
-                );
-                counts.jacobian_evals += 1;
-            }
-            for j in 0..s {
-                let (hcv, hcx) = (self.hcv[i * s + j], self.hcx[i * s + j]);
-                for r in 0..nv {
-                    for c in 0..nv {
-                        let mut m = -hcv * self.jv[(r, c)];
-                        if nx > 0 {
-                            m -= hcx * self.jx[(r, c)];
-                        }
-                        if i == j && r == c {
-                            m += 1.0;
-                        }
-                        self.mat[(i * nv + r, j * nv + c)] = m;
-                    }
+        let (hcv, hcx) = (self.hcv[i * s + j], self.hcx[i * s + j]);
+        for r in 0..nv {
+            for c in 0..nv {
+                let mut m = -hcv * self.jv[(r, c)];
+                if nx > 0 {
+                    m -= hcx * self.jx[(r, c)];
                 }
+                if i == j && r == c {
+                    m += 1.0;
+                }
+                self.mat[(ro + r, co + c)] = m;
             }
         }
+    }
+
+    /// The diagonal block of stage i, with the Jacobian in `jx`, `jv`.
+    fn assemble_block(&mut self, i: usize) {
+        self.write_block(i, i, 0, 0);
+    }
+
+    /// The coupled matrix, Jacobians at each stage argument (one evaluation for all stages
+    /// when `same` is set, as for a linear force).
+    fn assemble_coupled<E: Equation>(&mut self, eq: &E, t: f64, counts: &mut Counts, same: bool) {
+        let (s, nv) = (self.s, self.nv);
+        for i in 0..s {
+            if !same {
+                self.jacobian(eq, t, i, counts);
+            }
+            for j in 0..s {
+                self.write_block(i, j, i * nv, j * nv);
+            }
+        }
+    }
+
+    /// Stage arguments `X_i = px_i + h^2 sum_j Cx_ij W_j`, `V_i = pv_i + h sum_j Cv_ij W_j`,
+    /// and the residual `r_i = W_i - a(X_i, V_i)`.
+    fn residual<E: Equation>(&mut self, eq: &E, t: f64, i: usize, counts: &mut Counts) {
+        let (s, nx, nv) = (self.s, self.nx, self.nv);
+        let xs = &mut self.xs[i * nx..(i + 1) * nx];
+        let vs = &mut self.vs[i * nv..(i + 1) * nv];
+        xs.copy_from_slice(&self.px[i * nx..(i + 1) * nx]);
+        vs.copy_from_slice(&self.pv[i * nv..(i + 1) * nv]);
+        for j in 0..s {
+            let (hcx, hcv) = (self.hcx[i * s + j], self.hcv[i * s + j]);
+            let wj = &self.w.as_slice()[j * nv..(j + 1) * nv];
+            if nx > 0 && hcx != 0.0 {
+                super::axpy(hcx, wj, xs);
+            }
+            if hcv != 0.0 {
+                super::axpy(hcv, wj, vs);
+            }
+        }
+        let ri = &mut self.r.as_mut_slice()[i * nv..(i + 1) * nv];
+        eq.accel(t + self.ct[i] * self.h, xs, vs, ri);
+        for (rk, wk) in ri.iter_mut().zip(&self.w.as_slice()[i * nv..(i + 1) * nv]) {
+            *rk = wk - *rk;
+        }
+        counts.force_evals += 1;
     }
 
     /// Solve for `w` from the predictors at time `t`.
@@ -182,60 +254,96 @@ impl StageSolver {
         t: f64,
         counts: &mut Counts,
     ) -> Result<(), StepError> {
-        let (s, nx, nv) = (self.s, self.nx, self.nv);
-        for iter in 1..=NEWTON_MAX_ITER {
-            // Stage arguments and residual r_i = W_i - a(X_i, V_i).
-            self.xs.copy_from_slice(&self.px);
-            self.vs.copy_from_slice(&self.pv);
-            for i in 0..s {
-                for j in 0..s {
-                    let (hcx, hcv) = (self.hcx[i * s + j], self.hcv[i * s + j]);
-                    let wj = &self.w.as_slice()[j * nv..(j + 1) * nv];
-                    if nx > 0 && hcx != 0.0 {
-                        super::axpy(hcx, wj, &mut self.xs[i * nx..(i + 1) * nx]);
-                    }
-                    if hcv != 0.0 {
-                        super::axpy(hcv, wj, &mut self.vs[i * nv..(i + 1) * nv]);
-                    }
-                }
-                let ri = &mut self.r.as_mut_slice()[i * nv..(i + 1) * nv];
-                eq.accel(
-                    t + self.ct[i] * self.h,
-                    &self.xs[i * nx..(i + 1) * nx],
-                    &self.vs[i * nv..(i + 1) * nv],
-                    ri,
-                );
-                for (rk, wk) in ri.iter_mut().zip(&self.w.as_slice()[i * nv..(i + 1) * nv]) {
-                    *rk = wk - *rk;
-                }
+        if self.triangular {
+            for i in 0..self.s {
+                self.solve_stage(eq, t, i, counts)?;
             }
-            counts.force_evals += s as u64;
+            return Ok(());
+        }
+        for iter in 1..=NEWTON_MAX_ITER {
+            for i in 0..self.s {
+                self.residual(eq, t, i, counts);
+            }
             counts.newton_iterations += 1;
             if !self.linear {
-                self.assemble(eq, t, counts, false);
-                self.factor = Some(Factor::new(&self.mat)?);
+                self.assemble_coupled(eq, t, counts, false);
+                self.factors[0] = Some(Factor::new(&self.mat)?);
                 counts.factorizations += 1;
             }
-            let factor = self.factor.as_ref().expect("factored in prepare or above");
-            if !factor.solve_mut(&mut self.r) {
+            let factor = self.factors[0]
+                .as_ref()
+                .expect("factored in prepare or above");
+            if !factor.solve_mut(&mut self.r.rows_mut(0, self.s * self.nv)) {
                 return Err(StepError::Singular);
             }
             counts.linear_solves += 1;
             self.w -= &self.r;
-            if self.linear {
-                return Ok(());
-            }
-            let (dw, w) = (self.r.amax(), self.w.amax());
-            if !(dw.is_finite() && w.is_finite()) {
-                return Err(StepError::NoConvergence { iterations: iter });
-            }
-            if dw <= NEWTON_TOL * (1.0 + w) {
+            if self.linear || self.converged(0, self.s * self.nv, iter)? {
                 return Ok(());
             }
         }
         Err(StepError::NoConvergence {
             iterations: NEWTON_MAX_ITER,
         })
+    }
+
+    /// One stage of a triangular system: explicit, or Newton on its n x n block.
+    fn solve_stage<E: Equation>(
+        &mut self,
+        eq: &E,
+        t: f64,
+        i: usize,
+        counts: &mut Counts,
+    ) -> Result<(), StepError> {
+        let (nv, range) = (self.nv, i * self.nv..(i + 1) * self.nv);
+        if self.explicit_stage(i) {
+            self.residual(eq, t, i, counts);
+            for k in range {
+                self.w[k] -= self.r[k];
+            }
+            return Ok(());
+        }
+        for iter in 1..=NEWTON_MAX_ITER {
+            self.residual(eq, t, i, counts);
+            counts.newton_iterations += 1;
+            if !self.linear {
+                self.jacobian(eq, t, i, counts);
+                self.assemble_block(i);
+                self.factors[i] = Some(Factor::new(&self.mat)?);
+                counts.factorizations += 1;
+            }
+            let factor = self.factors[i]
+                .as_ref()
+                .expect("factored in prepare or above");
+            if !factor.solve_mut(&mut self.r.rows_mut(i * nv, nv)) {
+                return Err(StepError::Singular);
+            }
+            counts.linear_solves += 1;
+            for k in range.clone() {
+                self.w[k] -= self.r[k];
+            }
+            if self.linear || self.converged(i * nv, nv, iter)? {
+                return Ok(());
+            }
+        }
+        Err(StepError::NoConvergence {
+            iterations: NEWTON_MAX_ITER,
+        })
+    }
+
+    /// Newton's stopping test on the update held in `r[start..start + len]`: the change it
+    /// makes to the stage velocity, `h |dW|`, is below [`NEWTON_TOL`] times the size of the
+    /// stage velocity (`|V|` or `h |W|`), so the test is relative at every scale of v.
+    fn converged(&self, start: usize, len: usize, iter: u32) -> Result<bool, StepError> {
+        let dw = self.h * self.r.rows(start, len).amax();
+        let w = self.h * self.w.rows(start, len).amax();
+        let v = self.vs[start..start + len]
+            .iter()
+            .fold(0.0f64, |m, x| m.max(x.abs()));
+        if !(dw.is_finite() && w.is_finite()) {
+            return Err(StepError::NoConvergence { iterations: iter });
+        }
+        Ok(dw <= NEWTON_TOL * v.max(w))
     }
 
     pub fn w(&self, j: usize) -> &[f64] {

@@ -1,0 +1,48 @@
+//! `teq limits`.
+
+use std::process::ExitCode;
+
+use clap::Args;
+
+use super::{EquationArgs, MethodArgs, OutputArgs};
+use crate::Error;
+use crate::analysis::limits::{LimitOptions, limits};
+
+#[derive(Debug, Args)]
+pub struct LimitsArgs {
+    #[command(flatten)]
+    pub methods: MethodArgs,
+    #[command(flatten)]
+    pub equation: EquationArgs,
+    /// Step of the damping figures (default: scaled dt 0.1).
+    #[arg(long = "dt")]
+    pub dt: Option<f64>,
+    /// Amplitude loss per true period allowed by the damping limit.
+    #[arg(long = "damping-tol", default_value_t = 0.01)]
+    pub damping_tol: f64,
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+pub fn run(a: LimitsArgs) -> anyhow::Result<ExitCode> {
+    let methods = a.methods.resolve()?;
+    let equation = a.equation.resolve()?;
+    if let Some(dt) = a.dt
+        && !(dt.is_finite() && dt > 0.0)
+    {
+        return Err(Error::invalid("--dt", dt, "a finite step > 0").into());
+    }
+    if !(a.damping_tol.is_finite() && a.damping_tol > 0.0 && a.damping_tol < 1.0) {
+        return Err(Error::invalid("--damping-tol", a.damping_tol, "a fraction in (0, 1)").into());
+    }
+    let report = limits(
+        &methods,
+        &equation,
+        &LimitOptions {
+            damping_dt: a.dt,
+            damping_tol: a.damping_tol,
+        },
+    )?;
+    a.output.write(&report)?;
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,163 @@
+//! Rendering of [`LimitsReport`].
+
+use serde::Serialize;
+
+use super::num::{self, human, human_opt};
+use super::{Report, Table};
+use crate::analysis::limits::{Limit, LimitKind, LimitsReport};
+
+/// One flat CSV row per method.
+#[derive(Serialize)]
+pub struct LimitsRow {
+    method: String,
+    stability_kind: LimitKind,
+    #[serde(serialize_with = "num::opt")]
+    stability_dt: Option<f64>,
+    #[serde(serialize_with = "num::opt")]
+    stability_scaled: Option<f64>,
+    stability_simulated_kind: LimitKind,
+    #[serde(serialize_with = "num::opt")]
+    stability_simulated_scaled: Option<f64>,
+    #[serde(serialize_with = "num::opt")]
+    stability_theory_scaled: Option<f64>,
+    #[serde(serialize_with = "num::opt")]
+    rho_inf: Option<f64>,
+    monotonicity_kind: Option<LimitKind>,
+    #[serde(serialize_with = "num::opt")]
+    monotonicity_scaled: Option<f64>,
+    #[serde(serialize_with = "num::opt")]
+    monotonicity_simulated_scaled: Option<f64>,
+    #[serde(serialize_with = "num::opt")]
+    monotonicity_theory_scaled: Option<f64>,
+    #[serde(serialize_with = "num::opt")]
+    ssp_bound_scaled: Option<f64>,
+    #[serde(serialize_with = "num::opt")]
+    damping_dt: Option<f64>,
+    #[serde(serialize_with = "num::opt")]
+    spectral_radius: Option<f64>,
+    #[serde(serialize_with = "num::opt")]
+    damping_ratio: Option<f64>,
+    #[serde(serialize_with = "num::opt")]
+    period_error: Option<f64>,
+    #[serde(serialize_with = "num::opt")]
+    amplitude_per_period: Option<f64>,
+    #[serde(serialize_with = "num::opt")]
+    damping_limit_scaled: Option<f64>,
+    #[serde(serialize_with = "num::opt")]
+    ssp_coefficient: Option<f64>,
+}
+
+/// `conditional 2.785` / `unconditional` / `never`.
+pub fn describe(kind: LimitKind, value: Option<f64>) -> String {
+    match (kind, value) {
+        (LimitKind::Conditional, Some(v)) => format!("<= {}", human(v)),
+        (LimitKind::Conditional, None) => "conditional".into(),
+        (LimitKind::Unconditional, _) => "unconditional".into(),
+        (LimitKind::Never, _) => "never".into(),
+    }
+}
+
+fn theory(l: &Limit) -> String {
+    match l.theory_kind {
+        Some(k) => describe(k, l.theory_scaled),
+        None => "-".into(),
+    }
+}
+
+impl Report for LimitsReport {
+    type Row = LimitsRow;
+
+    fn csv_rows(&self) -> Vec<LimitsRow> {
+        self.results
+            .iter()
+            .map(|r| {
+                let m = r.monotonicity.as_ref();
+                let d = r.damping.as_ref();
+                LimitsRow {
+                    method: r.method.clone(),
+                    stability_kind: r.stability.kind,
+                    stability_dt: r.stability.dt,
+                    stability_scaled: r.stability.scaled,
+                    stability_simulated_kind: r.stability.simulated_kind,
+                    stability_simulated_scaled: r.stability.simulated_scaled,
+                    stability_theory_scaled: r.stability.theory_scaled,
+                    rho_inf: r.stability.rho_inf,
+                    monotonicity_kind: m.map(|m| m.kind),
+                    monotonicity_scaled: m.and_then(|m| m.scaled),
+                    monotonicity_simulated_scaled: m.and_then(|m| m.simulated_scaled),
+                    monotonicity_theory_scaled: m.and_then(|m| m.theory_scaled),
+                    ssp_bound_scaled: m.and_then(|m| m.ssp_bound_scaled),
+                    damping_dt: d.map(|d| d.dt),
+                    spectral_radius: d.map(|d| d.spectral_radius),
+                    damping_ratio: d.and_then(|d| d.damping_ratio),
+                    period_error: d.and_then(|d| d.period_error),
+                    amplitude_per_period: d.and_then(|d| d.amplitude_per_period),
+                    damping_limit_scaled: d.and_then(|d| d.limit_scaled),
+                    ssp_coefficient: r.ssp_coefficient,
+                }
+            })
+            .collect()
+    }
+
+    fn table(&self) -> Table {
+        let mut t = Table::new(&[
+            "method",
+            "stable",
+            "simulated",
+            "theory",
+            "rho_inf",
+            "monotone",
+            "simulated",
+            "theory",
+            "ssp C",
+            "C*FE",
+            "xi",
+            "period err",
+            "amp/period",
+            "amp limit",
+        ]);
+        t.title
+            .push(format!("teq limits: {}", self.equation.description));
+        let unit = match self.equation.rate {
+            Some(_) => {
+                "scaled dt = dt * rate (rate = ".to_string() + &human_opt(self.equation.rate) + ")"
+            }
+            None => "dt (no rate)".to_string(),
+        };
+        t.title.push(format!("limits in {unit}; measured on the one-step map, simulated from trajectories; theory from closed forms"));
+        for r in &self.results {
+            let s = &r.stability;
+            let m = r.monotonicity.as_ref();
+            let d = r.damping.as_ref();
+            t.rows.push(vec![
+                r.method.clone(),
+                match s.scaled {
+                    Some(v) => describe(s.kind, Some(v)),
+                    None => describe(s.kind, s.simulated_scaled),
+                },
+                describe(s.simulated_kind, s.simulated_scaled),
+                theory(s),
+                human_opt(s.rho_inf),
+                m.map(|m| describe(m.kind, m.scaled.or(m.simulated_scaled)))
+                    .unwrap_or("-".into()),
+                m.map(|m| describe(m.simulated_kind, m.simulated_scaled))
+                    .unwrap_or("-".into()),
+                m.map(theory).unwrap_or("-".into()),
+                human_opt(r.ssp_coefficient),
+                human_opt(m.and_then(|m| m.ssp_bound_scaled)),
+                human_opt(d.and_then(|d| d.damping_ratio)),
+                human_opt(d.and_then(|d| d.period_error)),
+                human_opt(d.and_then(|d| d.amplitude_per_period)),
+                human_opt(d.and_then(|d| d.limit_scaled)),
+            ]);
+        }
+        if let Some(d) = self.results.iter().find_map(|r| r.damping.as_ref()) {
+            t.notes.push(format!(
+                "xi, period err, amp/period at dt = {}; amp limit: largest scaled dt losing at most {} of the amplitude per true period",
+                human(d.dt),
+                human(self.damping_tol)
+            ));
+        }
+        t
+    }
+}
