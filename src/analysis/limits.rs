@@ -333,57 +333,85 @@ impl<'a> Analyzer<'a> {
         }
     }
 
-    /// Damping figures at scaled step `s`, for an oscillating equation.
-    pub fn damping(&self, s: f64, tol: f64) -> Result<Option<Damping>> {
+    /// The oscillating mode of the one-step map at scaled step `s`: the eigenvalue mu
+    /// nearest the exact `exp(h (-D/2 + i w))`, among those with positive imaginary part.
+    /// None for an equation that does not oscillate.
+    pub fn oscillation_at(&self, s: f64) -> Result<Option<Oscillation>> {
         let Some((w, decay)) = oscillation(self.eq) else {
             return Ok(None);
         };
-        let at = |s: f64| -> Result<(f64, Option<(f64, f64, f64)>)> {
-            let h = s / self.rate;
-            let Some(sp) = self.spectrum(s)? else {
-                return Ok((f64::INFINITY, None));
-            };
-            let exact = nalgebra::Complex::new(-decay * h, w * h).exp();
-            let mu = sp
-                .eigenvalues
-                .iter()
-                .filter(|z| z.im > 1e-12 * z.norm())
-                .min_by(|a, b| (*a - exact).norm().total_cmp(&(*b - exact).norm()))
-                .copied();
-            Ok((
-                sp.radius,
-                mu.map(|mu| {
-                    let arg = mu.arg();
-                    let period = 2.0 * std::f64::consts::PI / w;
-                    (
-                        -mu.norm().ln() / arg,
-                        w * h / arg - 1.0,
-                        mu.norm().powf(period / h),
-                    )
-                }),
-            ))
+        let h = s / self.rate;
+        let Some(sp) = self.spectrum(s)? else {
+            return Ok(Some(Oscillation {
+                radius: f64::INFINITY,
+                mode: None,
+            }));
         };
-        let (radius, figures) = at(s)?;
-        let period = 2.0 * std::f64::consts::PI / w;
-        let physical = (-decay * period).exp();
+        let exact = nalgebra::Complex::new(-decay * h, w * h).exp();
+        let mode = sp
+            .eigenvalues
+            .iter()
+            .filter(|z| z.im > 1e-12 * z.norm())
+            .min_by(|a, b| (*a - exact).norm().total_cmp(&(*b - exact).norm()))
+            .map(|mu| {
+                let arg = mu.arg();
+                let period = 2.0 * std::f64::consts::PI / w;
+                let amplitude_per_period = mu.norm().powf(period / h);
+                Mode {
+                    damping_ratio: -mu.norm().ln() / arg,
+                    period_error: w * h / arg - 1.0,
+                    amplitude_per_period,
+                    amplitude_error: 1.0 - amplitude_per_period / (-decay * period).exp(),
+                }
+            });
+        Ok(Some(Oscillation {
+            radius: sp.radius,
+            mode,
+        }))
+    }
+
+    /// Damping figures at scaled step `s`, for an oscillating equation.
+    pub fn damping(&self, s: f64, tol: f64) -> Result<Option<Damping>> {
+        let Some(at) = self.oscillation_at(s)? else {
+            return Ok(None);
+        };
         let limit = boundary(
             |s| {
-                Ok(at(s)?
-                    .1
-                    .is_some_and(|(_, _, amp)| (1.0 - amp / physical).abs() <= tol))
+                Ok(self
+                    .oscillation_at(s)?
+                    .and_then(|o| o.mode)
+                    .is_some_and(|m| m.amplitude_error.abs() <= tol))
             },
             1e-6,
             SIMULATED_TOL,
         )?;
         Ok(Some(Damping {
             dt: s / self.rate,
-            spectral_radius: radius,
-            damping_ratio: figures.map(|f| f.0),
-            period_error: figures.map(|f| f.1),
-            amplitude_per_period: figures.map(|f| f.2),
+            spectral_radius: at.radius,
+            damping_ratio: at.mode.map(|m| m.damping_ratio),
+            period_error: at.mode.map(|m| m.period_error),
+            amplitude_per_period: at.mode.map(|m| m.amplitude_per_period),
             limit_scaled: limit.value(),
         }))
     }
+}
+
+/// The spectral radius and the oscillating mode of a one-step map.
+#[derive(Clone, Copy, Debug)]
+pub struct Oscillation {
+    pub radius: f64,
+    /// None when the map has no oscillating eigenvalue at this step.
+    pub mode: Option<Mode>,
+}
+
+/// Figures of the oscillating eigenvalue mu (see [`Damping`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Mode {
+    pub damping_ratio: f64,
+    pub period_error: f64,
+    pub amplitude_per_period: f64,
+    /// `1 - amplitude_per_period / exp(-D T / 2)`: amplitude lost beyond the physical decay.
+    pub amplitude_error: f64,
 }
 
 /// `(w, D/2)` of an oscillating equation (spring, underdamped oscillator).

@@ -6,6 +6,7 @@ pub mod run;
 pub mod ssp;
 pub mod stepmap;
 pub mod sweep;
+pub mod table;
 pub mod theory;
 
 use crate::error::{Error, Result};

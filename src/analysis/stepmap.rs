@@ -104,13 +104,15 @@ impl Spectrum {
 /// Non-finite input is reported as an unbounded spectrum instead of looping; a decomposition
 /// that does not converge is retried after a fixed orthogonal similarity.
 pub fn spectrum(map: &StepMap) -> Result<Spectrum> {
-    let mut s = matrix_spectrum(&map.matrix)?;
-    s.tol = (RHO_TOL * map.rounding).min(MAX_TOL);
-    Ok(s)
+    matrix_spectrum_tol(&map.matrix, (RHO_TOL * map.rounding).min(MAX_TOL))
 }
 
 /// [`spectrum`] of a bare matrix, with the tolerance [`RHO_TOL`].
 pub fn matrix_spectrum(m: &DMatrix<f64>) -> Result<Spectrum> {
+    matrix_spectrum_tol(m, RHO_TOL)
+}
+
+fn matrix_spectrum_tol(m: &DMatrix<f64>, tol: f64) -> Result<Spectrum> {
     if m.iter().any(|v| !v.is_finite()) {
         return Ok(Spectrum::unbounded());
     }
@@ -119,12 +121,12 @@ pub fn matrix_spectrum(m: &DMatrix<f64>) -> Result<Spectrum> {
     nalgebra::linalg::balancing::balance_parlett_reinsch(&mut b);
     let eigenvalues = eigenvalues(&b)?;
     let radius = eigenvalues.iter().map(|z| z.norm()).fold(0.0, f64::max);
-    let defective_unit = defective_on_unit_circle(&b, &eigenvalues, n);
+    let defective_unit = defective_on_unit_circle(&b, &eigenvalues, n, tol);
     Ok(Spectrum {
         eigenvalues,
         radius,
         defective_unit,
-        tol: RHO_TOL,
+        tol,
     })
 }
 
@@ -150,7 +152,7 @@ fn eigenvalues(b: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
 
 /// For each cluster of eigenvalues on the unit circle with multiplicity m > 1, the map is
 /// defective there when the null space of `S - mu I` has dimension below m.
-fn defective_on_unit_circle(b: &DMatrix<f64>, eig: &[Complex<f64>], n: usize) -> bool {
+fn defective_on_unit_circle(b: &DMatrix<f64>, eig: &[Complex<f64>], n: usize, tol: f64) -> bool {
     let on_circle: Vec<Complex<f64>> = eig
         .iter()
         .copied()
@@ -171,7 +173,12 @@ fn defective_on_unit_circle(b: &DMatrix<f64>, eig: &[Complex<f64>], n: usize) ->
         if members.len() < 2 {
             continue;
         }
+        // The centre of a split multiple eigenvalue is accurate to rounding even where the
+        // members are off by sqrt(eps): judge "on the circle" by the centre.
         let mu = members.iter().map(|&j| on_circle[j]).sum::<Complex<f64>>() / members.len() as f64;
+        if (mu.norm() - 1.0).abs() > tol {
+            continue;
+        }
         let shifted = DMatrix::from_fn(n, n, |r, c| {
             Complex::new(b[(r, c)], 0.0) - if r == c { mu } else { Complex::new(0.0, 0.0) }
         });

@@ -4,6 +4,7 @@
 
 mod catalogue;
 mod limits;
+mod order;
 mod sweep;
 
 use std::path::PathBuf;
@@ -35,6 +36,10 @@ pub enum Command {
     Sweep(Box<sweep::SweepArgs>),
     /// Stability, monotonicity and damping limits, measured and beside their closed forms.
     Limits(Box<limits::LimitsArgs>),
+    /// Observed convergence order of x and v against the analytic solution.
+    Order(Box<order::OrderArgs>),
+    /// The notes' summary table (constant acceleration, spring, damping) rebuilt by measurement.
+    Table(Box<order::TableArgs>),
 }
 
 /// Run a parsed command line. Ok(code) is 0 on success, 1 when a check failed.
@@ -44,6 +49,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Equations(a) => catalogue::equations(a),
         Command::Sweep(a) => sweep::run(*a),
         Command::Limits(a) => limits::run(*a),
+        Command::Order(a) => order::run(*a),
+        Command::Table(a) => order::table(*a),
     }
 }
 

@@ -6,6 +6,7 @@
 
 mod limits;
 pub mod num;
+mod summary;
 mod sweep;
 mod table;
 

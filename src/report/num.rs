@@ -68,7 +68,14 @@ pub fn human(v: f64) -> String {
     }
     let a = v.abs();
     if (1e-3..1e5).contains(&a) {
-        let digits = (3 - a.log10().floor() as i32).max(0) as usize;
+        let mut digits = (3 - a.log10().floor() as i32).max(0) as usize;
+        // 0.99999 rounds up to 1.000, not 1.0000.
+        if format!("{a:.digits$}")
+            .parse::<f64>()
+            .is_ok_and(|r| r >= 10f64.powf(a.log10().floor() + 1.0))
+        {
+            digits = digits.saturating_sub(1);
+        }
         format!("{v:.digits$}")
     } else {
         format!("{v:.3e}")
@@ -123,5 +130,6 @@ mod tests {
         assert_eq!(human(0.01234), "0.01234");
         assert_eq!(human(1.5e-7), "1.500e-7");
         assert_eq!(human(f64::INFINITY), "inf");
+        assert_eq!(human(0.99999999999), "1.000");
     }
 }

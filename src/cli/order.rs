@@ -1,0 +1,75 @@
+//! `teq order` and `teq table`.
+
+use std::process::ExitCode;
+
+use clap::Args;
+
+use super::{EquationArgs, MethodArgs, OutputArgs};
+use crate::Error;
+use crate::analysis::order::{order, step_counts};
+use crate::analysis::parse_range;
+use crate::analysis::table::summary;
+
+#[derive(Debug, Args)]
+pub struct OrderArgs {
+    #[command(flatten)]
+    pub methods: MethodArgs,
+    #[command(flatten)]
+    pub equation: EquationArgs,
+    /// End time T (default: 10 / rate, or 10).
+    #[arg(long = "t-end", value_name = "T")]
+    pub t_end: Option<f64>,
+    /// Step range MIN:MAX; steps are T/N for whole N (default: scaled 1e-3 to 0.3).
+    #[arg(long = "dt", value_name = "MIN:MAX", allow_hyphen_values = true)]
+    pub dt: Option<String>,
+    /// Number of step sizes.
+    #[arg(long, default_value_t = 14)]
+    pub points: usize,
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+pub fn run(a: OrderArgs) -> anyhow::Result<ExitCode> {
+    let methods = a.methods.resolve()?;
+    let equation = a.equation.resolve()?;
+    let t_end = match a.t_end {
+        Some(t) if t.is_finite() && t > 0.0 => t,
+        Some(t) => return Err(Error::invalid("--t-end", t, "a finite time > 0").into()),
+        None => equation.default_t_end(),
+    };
+    let (min, max) = match &a.dt {
+        Some(s) => parse_range(s)?,
+        None => {
+            let r = equation.rate().unwrap_or(1.0);
+            (1e-3 / r, 0.3 / r)
+        }
+    };
+    crate::analysis::Grid::new(min, max, a.points.max(1), crate::analysis::Spacing::Log)?;
+    if a.points < 2 {
+        return Err(Error::invalid(
+            "--points",
+            a.points,
+            "at least 2 step sizes to fit an order",
+        )
+        .into());
+    }
+    let counts = step_counts(t_end, min, max, a.points)?;
+    let report = order(&methods, &equation, t_end, &counts)?;
+    a.output.write(&report)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+#[derive(Debug, Args)]
+pub struct TableArgs {
+    #[command(flatten)]
+    pub methods: MethodArgs,
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+pub fn table(a: TableArgs) -> anyhow::Result<ExitCode> {
+    let methods = a.methods.resolve()?;
+    let report = summary(&methods)?;
+    a.output.write(&report)?;
+    Ok(ExitCode::SUCCESS)
+}
