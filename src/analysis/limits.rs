@@ -253,11 +253,21 @@ impl<'a> Analyzer<'a> {
     }
 
     /// The stability limit, spectral (linear equations) and simulated.
+    /// The stability boundary of the one-step map alone (a linear equation).
+    pub fn spectral_stability(&self) -> Result<Boundary> {
+        boundary(|s| self.stable(s), SCAN_MIN, SPECTRAL_TOL)
+    }
+
+    /// The monotonicity boundary of the one-step map alone (a linear equation).
+    pub fn spectral_monotonicity(&self) -> Result<Boundary> {
+        boundary(|s| self.monotone(s), SCAN_MIN, SPECTRAL_TOL)
+    }
+
     pub fn stability(&self) -> Result<Limit> {
         let linear = self.eq.is_linear();
         let simulated = boundary(|s| self.stable_simulated(s), SCAN_MIN, SIMULATED_TOL)?;
         let spectral = if linear {
-            boundary(|s| self.stable(s), SCAN_MIN, SPECTRAL_TOL)?
+            self.spectral_stability()?
         } else {
             simulated
         };
@@ -284,7 +294,7 @@ impl<'a> Analyzer<'a> {
         let linear = self.eq.is_linear();
         let simulated = boundary(|s| self.monotone_simulated(s), SCAN_MIN, SIMULATED_TOL)?;
         let spectral = if linear {
-            boundary(|s| self.monotone(s), SCAN_MIN, SPECTRAL_TOL)?
+            self.spectral_monotonicity()?
         } else {
             simulated
         };

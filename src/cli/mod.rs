@@ -5,6 +5,7 @@
 mod catalogue;
 mod limits;
 mod order;
+mod plot;
 mod sweep;
 
 use std::path::PathBuf;
@@ -40,6 +41,8 @@ pub enum Command {
     Order(Box<order::OrderArgs>),
     /// The notes' summary table (constant acceleration, spring, damping) rebuilt by measurement.
     Table(Box<order::TableArgs>),
+    /// Draw a figure (PNG or SVG): trajectory, convergence, amplification, region.
+    Plot(Box<plot::PlotArgs>),
 }
 
 /// Run a parsed command line. Ok(code) is 0 on success, 1 when a check failed.
@@ -51,6 +54,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Limits(a) => limits::run(*a),
         Command::Order(a) => order::run(*a),
         Command::Table(a) => order::table(*a),
+        Command::Plot(a) => plot::run(*a),
     }
 }
 

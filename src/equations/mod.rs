@@ -20,6 +20,7 @@ mod scalar;
 
 pub use constant::Constant;
 pub use drag::Drag;
+pub use oscillator::Kind as OscillatorKind;
 pub use oscillator::Oscillator;
 pub use scalar::{Complex, Scalar, parse_complex as scalar_parse_complex};
 

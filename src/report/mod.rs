@@ -6,6 +6,7 @@
 
 mod limits;
 pub mod num;
+pub mod plot;
 mod summary;
 mod sweep;
 mod table;
