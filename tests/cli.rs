@@ -294,3 +294,47 @@ fn malformed_tableau_file_names_file_and_field() {
         .stdout(predicate::str::contains("heun-file"))
         .stderr(predicate::str::contains("warning").and(predicate::str::contains("c[1]")));
 }
+
+#[test]
+fn check_exits_1_on_a_missed_expectation_and_2_on_a_bad_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("c.toml");
+    std::fs::write(
+        &p,
+        "[[case]]\nname = \"right\"\nmethod = \"fe\"\nequation = \"damping\"\ncheck = \"stability\"\nexpect = 2.0\n\n\
+         [[case]]\nname = \"wrong on purpose\"\nmethod = \"fe\"\nequation = \"spring\"\ncheck = \"stability\"\nexpect = 2.0\n",
+    )
+    .unwrap();
+    let out = teq()
+        .arg("check")
+        .arg(&p)
+        .args(["-f", "json"])
+        .assert()
+        .code(1)
+        .get_output()
+        .stdout
+        .clone();
+    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    assert_eq!(
+        (v["passed"].as_u64(), v["failed"].as_u64()),
+        (Some(1), Some(1))
+    );
+    assert_eq!(v["outcomes"][1]["measured"], "never");
+    std::fs::write(&p, "[[case]]\nname = \"x\"\n").unwrap();
+    teq()
+        .arg("check")
+        .arg(&p)
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("c.toml"));
+}
+
+#[test]
+fn the_cases_of_the_repository_pass() {
+    let cases = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/notes.toml");
+    teq()
+        .args(["check", cases])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("0 failed"));
+}

@@ -1,5 +1,6 @@
 //! Analyses: they run methods and return data; they never print.
 
+pub mod check;
 pub mod figures;
 pub mod limits;
 pub mod order;

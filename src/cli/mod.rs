@@ -3,6 +3,7 @@
 //! numerics run.
 
 mod catalogue;
+mod check;
 mod limits;
 mod order;
 mod plot;
@@ -43,6 +44,8 @@ pub enum Command {
     Table(Box<order::TableArgs>),
     /// Draw a figure (PNG or SVG): trajectory, convergence, amplification, region.
     Plot(Box<plot::PlotArgs>),
+    /// Run regression cases (TOML files): exit 1 when a measured figure misses its expectation.
+    Check(check::CheckArgs),
 }
 
 /// Run a parsed command line. Ok(code) is 0 on success, 1 when a check failed.
@@ -55,6 +58,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Order(a) => order::run(*a),
         Command::Table(a) => order::table(*a),
         Command::Plot(a) => plot::run(*a),
+        Command::Check(a) => check::run(a),
     }
 }
 
