@@ -93,6 +93,19 @@ fn write_stdout(bytes: &[u8]) -> anyhow::Result<()> {
     }
 }
 
+/// A temporary-file builder whose file, once renamed over the target, has the permissions of
+/// an ordinary new file (read for all) rather than the private 0600 of a temporary file.
+pub(crate) fn output_builder(prefix: &str) -> tempfile::Builder<'_, 'static> {
+    let mut b = tempfile::Builder::new();
+    b.prefix(prefix);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        b.permissions(std::fs::Permissions::from_mode(0o644));
+    }
+    b
+}
+
 /// Create `path` whole or not at all: `fill` writes into a temporary file in the same folder,
 /// which replaces `path` only when `fill` succeeded.
 pub fn write_file_atomic(
@@ -103,8 +116,7 @@ pub fn write_file_atomic(
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".teq-")
+    let mut tmp = output_builder(".teq-")
         .tempfile_in(dir)
         .with_context(|| format!("could not create output file '{}'", path.display()))?;
     fill(tmp.as_file_mut())

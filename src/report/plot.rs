@@ -126,8 +126,7 @@ pub fn plot(figure: &Figure, path: &Path, opts: &PlotOptions) -> anyhow::Result<
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let tmp = tempfile::Builder::new()
-        .prefix(".teq-plot-")
+    let tmp = super::output_builder(".teq-plot-")
         .suffix(&format!(".{ext}"))
         .tempfile_in(dir)
         .with_context(|| format!("could not create output file '{}'", path.display()))?;
@@ -193,11 +192,13 @@ struct Entry {
     dashed: bool,
 }
 
-/// The legend, in its own column so that it never hides data.
+/// The legend, in its own column so that it never hides data. A label's further lines
+/// (after a newline) are details, in a smaller font below it.
 fn legend<DB: DrawingBackend>(area: &Area<DB>, entries: &[Entry]) -> anyhow::Result<()> {
     let font = (FAMILY, 20).into_font().color(&BLACK);
-    for (i, e) in entries.iter().enumerate() {
-        let y = 30 + 32 * i as i32;
+    let detail = (FAMILY, 16).into_font().color(&RGBColor(70, 70, 70));
+    let mut y = 30;
+    for e in entries {
         let style = e.color.stroke_width(4);
         if e.dashed {
             for k in 0..3 {
@@ -211,8 +212,19 @@ fn legend<DB: DrawingBackend>(area: &Area<DB>, entries: &[Entry]) -> anyhow::Res
             area.draw(&PathElement::new(vec![(10, y), (52, y)], style))
                 .map_err(err)?;
         }
-        area.draw(&Text::new(e.label.clone(), (62, y - 10), font.clone()))
-            .map_err(err)?;
+        let mut lines = e.label.lines();
+        area.draw(&Text::new(
+            lines.next().unwrap_or("").to_string(),
+            (62, y - 10),
+            font.clone(),
+        ))
+        .map_err(err)?;
+        for line in lines {
+            y += 22;
+            area.draw(&Text::new(line.to_string(), (62, y - 8), detail.clone()))
+                .map_err(err)?;
+        }
+        y += 34;
     }
     Ok(())
 }
@@ -220,6 +232,14 @@ fn legend<DB: DrawingBackend>(area: &Area<DB>, entries: &[Entry]) -> anyhow::Res
 fn split_legend<DB: DrawingBackend>(area: &Area<DB>) -> (Area<DB>, Area<DB>) {
     let (w, _) = area.dim_in_pixel();
     area.split_horizontally(w * 3 / 4)
+}
+
+/// A linear-axis tick: up to three decimals, trailing zeros dropped, and never "-0".
+fn tick(v: &f64) -> String {
+    let v = if v.abs() < 1e-9 { 0.0 } else { *v };
+    let s = format!("{v:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.to_string() }
 }
 
 const SUPERSCRIPT: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
@@ -328,6 +348,8 @@ fn trajectory<DB: DrawingBackend>(
             .configure_mesh()
             .x_desc("t")
             .y_desc(*name)
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
             .label_style((FAMILY, 20))
             .axis_desc_style((FAMILY, 24))
             .light_line_style(RGBColor(245, 245, 245))
@@ -337,7 +359,13 @@ fn trajectory<DB: DrawingBackend>(
             let color = method_color(&run.method);
             let pts = pick(&run.recording);
             let (runs, exit) = clip_runs(&pts, lo, hi);
-            for r in &runs {
+            // Once a trajectory has left the plot it is not drawn again.
+            let runs = if exit.is_some() {
+                &runs[..runs.len().min(1)]
+            } else {
+                &runs[..]
+            };
+            for r in runs {
                 chart
                     .draw_series(LineSeries::new(r.clone(), color.stroke_width(3)))
                     .map_err(err)?;
@@ -360,7 +388,7 @@ fn trajectory<DB: DrawingBackend>(
                 let left = exit
                     .map(|(at, _)| {
                         format!(
-                            " (leaves the plot at t = {})",
+                            "\nleaves the plot at t = {}",
                             crate::report::num::human(at.0)
                         )
                     })
@@ -368,7 +396,7 @@ fn trajectory<DB: DrawingBackend>(
                 let status = if run.status == "ok" {
                     String::new()
                 } else {
-                    format!(" [{}]", run.status)
+                    format!("\n{}", run.status)
                 };
                 entries.push(Entry {
                     color,
@@ -576,6 +604,7 @@ fn amplification<DB: DrawingBackend>(
             .y_desc(*name)
             .x_labels(30)
             .x_label_formatter(&decade_label)
+            .y_label_formatter(&tick)
             .light_line_style(RGBColor(245, 245, 245))
             .label_style((FAMILY, 18))
             .axis_desc_style((FAMILY, 22))
@@ -708,6 +737,8 @@ fn region<DB: DrawingBackend>(area: &Area<DB>, r: &RegionFigure) -> anyhow::Resu
             .configure_mesh()
             .x_desc(xl)
             .y_desc(yl)
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
             .disable_mesh()
             .label_style((FAMILY, 18))
             .axis_desc_style((FAMILY, 22))
@@ -790,4 +821,43 @@ fn region<DB: DrawingBackend>(area: &Area<DB>, r: &RegionFigure) -> anyhow::Resu
         ],
     };
     legend(&leg, &entries)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tick_and_decade_labels() {
+        assert_eq!(tick(&-1e-17), "0");
+        assert_eq!(tick(&0.25), "0.25");
+        assert_eq!(tick(&2.0), "2");
+        assert_eq!(decade_label(&1e-3), "10⁻³");
+        assert_eq!(decade_label(&100.0), "10²");
+        assert_eq!(decade_label(&0.02), "");
+    }
+
+    #[test]
+    fn clipping_stops_at_the_border_and_reports_the_exit() {
+        let pts = [
+            (0.0, 0.0),
+            (1.0, 0.5),
+            (2.0, 2.0),
+            (3.0, 0.5),
+            (4.0, f64::INFINITY),
+        ];
+        let (runs, exit) = clip_runs(&pts, -1.0, 1.0);
+        assert_eq!(runs, vec![vec![(0.0, 0.0), (1.0, 0.5)], vec![(3.0, 0.5)]]);
+        assert_eq!(exit, Some(((1.0, 1.0), true)));
+    }
+
+    #[test]
+    fn methods_keep_their_colour() {
+        assert_eq!(method_color("rk4"), method_color("rk4"));
+        assert_ne!(method_color("rk4"), method_color("forward-euler"));
+        assert_eq!(
+            method_color("newmark(beta=0.3,gamma=0.6)"),
+            method_color("newmark")
+        );
+    }
 }
