@@ -84,19 +84,6 @@ impl Stepper for ExplicitRk {
         Ok(())
     }
 
-    fn start<E: Equation>(
-        &mut self,
-        _eq: &E,
-        _t0: f64,
-        x0: &[f64],
-        v0: &[f64],
-        z: &mut [f64],
-        _counts: &mut Counts,
-    ) {
-        z[..self.nx].copy_from_slice(x0);
-        z[self.nx..].copy_from_slice(v0);
-    }
-
     #[inline]
     fn step<E: Equation>(
         &mut self,
@@ -121,10 +108,5 @@ impl Stepper for ExplicitRk {
             }
         }
         Ok(())
-    }
-
-    fn observe(&self, z: &[f64], x: &mut [f64], v: &mut [f64]) {
-        x.copy_from_slice(&z[..self.nx]);
-        v.copy_from_slice(&z[self.nx..]);
     }
 }

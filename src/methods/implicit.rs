@@ -410,19 +410,6 @@ impl Stepper for ImplicitRk {
         self.solver.prepare(eq, h, counts)
     }
 
-    fn start<E: Equation>(
-        &mut self,
-        _eq: &E,
-        _t0: f64,
-        x0: &[f64],
-        v0: &[f64],
-        z: &mut [f64],
-        _c: &mut Counts,
-    ) {
-        z[..self.nx].copy_from_slice(x0);
-        z[self.nx..].copy_from_slice(v0);
-    }
-
     #[inline]
     fn step<E: Equation>(
         &mut self,
@@ -451,11 +438,6 @@ impl Stepper for ImplicitRk {
             super::axpy(h * self.b[i], self.solver.w(i), v);
         }
         Ok(())
-    }
-
-    fn observe(&self, z: &[f64], x: &mut [f64], v: &mut [f64]) {
-        x.copy_from_slice(&z[..self.nx]);
-        v.copy_from_slice(&z[self.nx..]);
     }
 }
 
@@ -507,10 +489,8 @@ impl Stepper for Newmark {
         z: &mut [f64],
         counts: &mut Counts,
     ) {
-        let n = self.n;
-        z[..n].copy_from_slice(x0);
-        z[n..2 * n].copy_from_slice(v0);
-        eq.accel(t0, x0, v0, &mut z[2 * n..]);
+        super::write_xv(z, x0, v0);
+        eq.accel(t0, x0, v0, &mut z[2 * self.n..]);
         counts.force_evals += 1;
     }
 
@@ -537,11 +517,6 @@ impl Stepper for Newmark {
             a[i] = w[i];
         }
         Ok(())
-    }
-
-    fn observe(&self, z: &[f64], x: &mut [f64], v: &mut [f64]) {
-        x.copy_from_slice(&z[..self.n]);
-        v.copy_from_slice(&z[self.n..2 * self.n]);
     }
 }
 
@@ -580,19 +555,6 @@ impl Stepper for ImplicitCompromise {
         self.solver.prepare(eq, h, counts)
     }
 
-    fn start<E: Equation>(
-        &mut self,
-        _eq: &E,
-        _t0: f64,
-        x0: &[f64],
-        v0: &[f64],
-        z: &mut [f64],
-        _c: &mut Counts,
-    ) {
-        z[..self.n].copy_from_slice(x0);
-        z[self.n..].copy_from_slice(v0);
-    }
-
     #[inline]
     fn step<E: Equation>(
         &mut self,
@@ -614,10 +576,5 @@ impl Stepper for ImplicitCompromise {
             v[i] += h * w[i];
         }
         Ok(())
-    }
-
-    fn observe(&self, z: &[f64], x: &mut [f64], v: &mut [f64]) {
-        x.copy_from_slice(&z[..self.n]);
-        v.copy_from_slice(&z[self.n..]);
     }
 }

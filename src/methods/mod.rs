@@ -65,16 +65,19 @@ pub trait Stepper {
         h: f64,
         counts: &mut Counts,
     ) -> Result<(), StepError>;
-    /// Fill the internal state from the physical initial state at time `t0`.
+    /// Fill the internal state from the physical initial state at time `t0` (by default the
+    /// layout `[x; v]`).
     fn start<E: Equation>(
         &mut self,
-        eq: &E,
-        t0: f64,
+        _eq: &E,
+        _t0: f64,
         x0: &[f64],
         v0: &[f64],
         z: &mut [f64],
-        counts: &mut Counts,
-    );
+        _counts: &mut Counts,
+    ) {
+        write_xv(z, x0, v0);
+    }
     /// Advance the internal state from time `t` to `t + h`.
     fn step<E: Equation>(
         &mut self,
@@ -83,8 +86,26 @@ pub trait Stepper {
         z: &mut [f64],
         counts: &mut Counts,
     ) -> Result<(), StepError>;
-    /// The physical state at the time of `z`.
-    fn observe(&self, z: &[f64], x: &mut [f64], v: &mut [f64]);
+    /// The physical state at the time of `z` (by default the head `[x; v]` of the state).
+    fn observe(&self, z: &[f64], x: &mut [f64], v: &mut [f64]) {
+        read_xv(z, x, v);
+    }
+}
+
+/// Write (x, v) into the head of an internal state laid out as `[x; v; ...]`.
+#[inline]
+pub(crate) fn write_xv(z: &mut [f64], x: &[f64], v: &[f64]) {
+    let nx = x.len();
+    z[..nx].copy_from_slice(x);
+    z[nx..nx + v.len()].copy_from_slice(v);
+}
+
+/// Read (x, v) from the head of an internal state laid out as `[x; v; ...]`.
+#[inline]
+pub(crate) fn read_xv(z: &[f64], x: &mut [f64], v: &mut [f64]) {
+    let nx = x.len();
+    x.copy_from_slice(&z[..nx]);
+    v.copy_from_slice(&z[nx..nx + v.len()]);
 }
 
 /// The two families of the catalogue.

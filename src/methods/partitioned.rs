@@ -69,8 +69,7 @@ impl Stepper for ExplicitPartitioned {
         counts: &mut Counts,
     ) {
         let n = self.n;
-        z[..n].copy_from_slice(x0);
-        z[n..2 * n].copy_from_slice(v0);
+        super::write_xv(z, x0, v0);
         if self.kind == PartitionedKind::Staggered {
             let (head, a) = z.split_at_mut(2 * n);
             eq.accel(t0, x0, v0, a);
@@ -120,11 +119,9 @@ impl Stepper for ExplicitPartitioned {
     }
 
     fn observe(&self, z: &[f64], x: &mut [f64], v: &mut [f64]) {
-        let n = self.n;
-        x.copy_from_slice(&z[..n]);
-        v.copy_from_slice(&z[n..2 * n]);
+        super::read_xv(z, x, v);
         if self.kind == PartitionedKind::Staggered {
-            super::axpy(-0.5 * self.h, &z[2 * n..], v);
+            super::axpy(-0.5 * self.h, &z[2 * self.n..], v);
         }
     }
 }
