@@ -269,7 +269,7 @@ fn marks(m: &Method, plane: Plane) -> Result<Vec<(String, f64)>> {
     );
     let mut out = Vec::new();
     match (stable, monotone) {
-        (Some(s), Some(t)) if s == t => out.push(("stable and monotone".to_string(), s)),
+        (Some(s), Some(t)) if s == t => out.push(("stable, monotone".to_string(), s)),
         _ => {
             out.extend(stable.map(|s| ("stable".to_string(), s)));
             out.extend(monotone.map(|s| ("monotone".to_string(), s)));

@@ -84,6 +84,10 @@ pub struct SweepRow {
     #[serde(serialize_with = "num::f64")]
     pub wall_s: f64,
     pub status: Status,
+    /// Jacobian evaluations and Newton iterations (implicit methods; after `status` so that
+    /// the columns the interface names keep their places).
+    pub jacobian_evals: u64,
+    pub newton_iterations: u64,
 }
 
 /// A whole sweep: what was run and one row per (method, dt).
@@ -170,6 +174,8 @@ pub fn row(method: &Method, equation: &AnyEquation, dt: f64, steps: u64) -> Resu
         linear_solves: out.counts.linear_solves,
         wall_s: out.wall_s,
         status,
+        jacobian_evals: out.counts.jacobian_evals,
+        newton_iterations: out.counts.newton_iterations,
     })
 }
 

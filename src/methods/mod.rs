@@ -453,7 +453,10 @@ impl Method {
     }
 
     pub fn info(&self) -> MethodInfo {
-        let entry = ENTRIES.iter().find(|e| self.name.starts_with(e.name));
+        let newmark = matches!(self.scheme, Scheme::Newmark { .. });
+        let entry = ENTRIES
+            .iter()
+            .find(|e| e.name == self.name || (newmark && e.name == "newmark"));
         MethodInfo {
             name: self.name.clone(),
             aliases: entry.map(|e| e.aliases.to_vec()).unwrap_or_default(),
@@ -530,6 +533,33 @@ mod tests {
             assert_eq!(Method::from_name(alias, &o).unwrap().name, name);
         }
         assert_eq!(Method::parse_list("all", &o).unwrap().len(), ENTRIES.len());
+    }
+
+    #[test]
+    fn catalogue_rows_describe_their_own_method() {
+        // Regression: symplectic-euler-xv once showed symplectic-euler's aliases and update.
+        let xv = Method::from_name("se-xv", &MethodOptions::default())
+            .unwrap()
+            .info();
+        assert_eq!(xv.aliases, vec!["se-xv"]);
+        assert!(xv.update.starts_with("x1 = x0 + h v0"), "{}", xv.update);
+        let nm = Method::from_name(
+            "newmark",
+            &MethodOptions {
+                beta: 0.0,
+                gamma: 0.5,
+            },
+        )
+        .unwrap()
+        .info();
+        assert!(nm.update.contains("beta"), "{}", nm.update);
+        let names: Vec<String> = catalogue()
+            .into_iter()
+            .map(|m| m.update.to_string())
+            .collect();
+        let mut unique = names.clone();
+        unique.dedup();
+        assert_eq!(names.len(), unique.len());
     }
 
     #[test]

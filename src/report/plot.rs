@@ -752,15 +752,13 @@ fn region<DB: DrawingBackend>(area: &Area<DB>, r: &RegionFigure) -> anyhow::Resu
             let v = crate::report::num::human(*s);
             let (p, q, text) = match (r.plane, label.as_str()) {
                 (Plane::SecondOrder, "oscillation") => {
-                    ((*s, y0), (*s, y1), format!("spring: stable to {v}"))
+                    ((*s, y0), (*s, y1), format!("spring: stable {v}"))
                 }
-                (Plane::SecondOrder, _) => ((x0, *s), (x1, *s), format!("damping: {label} to {v}")),
+                (Plane::SecondOrder, _) => ((x0, *s), (x1, *s), format!("damping: {label} {v}")),
                 (Plane::Complex, "oscillation") => {
-                    ((x0, *s), (x1, *s), format!("imaginary axis: stable to {v}"))
+                    ((x0, *s), (x1, *s), format!("imaginary axis: stable {v}"))
                 }
-                (Plane::Complex, _) => {
-                    ((-*s, y0), (-*s, y1), format!("real axis: {label} to -{v}"))
-                }
+                (Plane::Complex, _) => ((-*s, y0), (-*s, y1), format!("{label} -{v}")),
             };
             if p.0 >= x0 && p.0 <= x1 && p.1 >= y0 && p.1 <= y1 {
                 chart
