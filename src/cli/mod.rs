@@ -176,10 +176,10 @@ impl OutputArgs {
 /// `--dt MIN:MAX`, `--points`, `--spacing`.
 #[derive(Debug, Args, Clone)]
 pub struct GridArgs {
-    /// Step sizes `MIN:MAX` (or one step).
+    /// Step sizes `MIN:MAX` (or one step) [default: 0.01:2.5].
     #[arg(long = "dt", value_name = "MIN:MAX", allow_hyphen_values = true)]
     pub dt: Option<String>,
-    /// Number of steps in the grid.
+    /// Number of step sizes in the grid.
     #[arg(long, default_value_t = 6)]
     pub points: usize,
     /// Grid spacing.
