@@ -88,12 +88,7 @@ impl Oscillator {
         (disc < 0.0).then(|| 0.5 * (-disc).sqrt())
     }
 
-    /// The exact continuous eigenvalue `-D/2 + i w` (or the slow real root) of the Jacobian.
-    pub fn decay_rate(&self) -> f64 {
-        0.5 * self.d
-    }
-
-    /// `(phi + ..)`: returns `(phi, phi', phi' + D phi)` at time t.
+    /// The impulse response: `(phi, phi', phi' + D phi)` at time t.
     fn impulse(&self, t: f64) -> (f64, f64, f64) {
         let s = 0.5 * self.d;
         let disc = self.discriminant();
