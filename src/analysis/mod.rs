@@ -31,27 +31,33 @@ pub struct Grid {
     pub spacing: Spacing,
 }
 
-impl Grid {
-    /// Validate a range: `0 < min <= max`, both finite, `points >= 1` (a single value when
-    /// `min == max`).
-    pub fn new(min: f64, max: f64, points: usize, spacing: Spacing) -> Result<Self> {
-        let range = format!("{min}:{max}");
-        for v in [min, max] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(Error::invalid(
-                    "--dt",
-                    &range,
-                    format!("step sizes must be finite and > 0, got {v}"),
-                ));
-            }
-        }
-        if min > max {
+/// Validate a step range `MIN:MAX` (of `--dt`): both finite and > 0, `MIN <= MAX`.
+pub fn check_range(min: f64, max: f64) -> Result<()> {
+    let range = format!("{min}:{max}");
+    for v in [min, max] {
+        if !(v.is_finite() && v > 0.0) {
             return Err(Error::invalid(
                 "--dt",
                 &range,
-                "MIN must not exceed MAX in MIN:MAX",
+                format!("step sizes must be finite and > 0, got {v}"),
             ));
         }
+    }
+    if min > max {
+        return Err(Error::invalid(
+            "--dt",
+            &range,
+            "MIN must not exceed MAX in MIN:MAX",
+        ));
+    }
+    Ok(())
+}
+
+impl Grid {
+    /// Validate a range ([`check_range`]) and `points >= 1` (a single value when
+    /// `min == max`).
+    pub fn new(min: f64, max: f64, points: usize, spacing: Spacing) -> Result<Self> {
+        check_range(min, max)?;
         if points == 0 {
             return Err(Error::invalid("--points", points, "at least 1"));
         }

@@ -80,13 +80,7 @@ pub struct OrderReport {
 
 /// Step counts N (descending dt) for steps between `dt_min` and `dt_max` landing on T.
 pub fn step_counts(t_end: f64, dt_min: f64, dt_max: f64, points: usize) -> Result<Vec<u64>> {
-    if !(dt_min > 0.0 && dt_min <= dt_max && dt_max.is_finite()) {
-        return Err(Error::invalid(
-            "--dt",
-            format!("{dt_min}:{dt_max}"),
-            "0 < MIN <= MAX, finite",
-        ));
-    }
+    super::check_range(dt_min, dt_max)?;
     let n_lo = (t_end / dt_max).ceil().max(1.0);
     let n_hi = (t_end / dt_min).floor().max(n_lo);
     let mut ns: Vec<u64> = (0..points.max(2))

@@ -44,7 +44,7 @@ pub fn run(a: OrderArgs) -> anyhow::Result<ExitCode> {
             (1e-3 / r, 0.3 / r)
         }
     };
-    crate::analysis::Grid::new(min, max, a.points.max(1), crate::analysis::Spacing::Log)?;
+    crate::analysis::check_range(min, max)?;
     if a.points < 2 {
         return Err(Error::invalid(
             "--points",

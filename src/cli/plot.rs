@@ -106,7 +106,7 @@ pub fn run(a: PlotArgs) -> anyhow::Result<ExitCode> {
                 Some(s) => parse_range(s)?,
                 None => (1e-3 / rate, 0.3 / rate),
             };
-            crate::analysis::Grid::new(min, max, 2, crate::analysis::Spacing::Log)?;
+            crate::analysis::check_range(min, max)?;
             let report = order(
                 &methods,
                 &equation,
@@ -120,7 +120,7 @@ pub fn run(a: PlotArgs) -> anyhow::Result<ExitCode> {
                 Some(s) => parse_range(s)?,
                 None => (1e-2, 1e2),
             };
-            crate::analysis::Grid::new(lo, hi, 2, crate::analysis::Spacing::Log)?;
+            crate::analysis::check_range(lo, hi)?;
             if equation.period().is_none() {
                 return Err(Error::invalid(
                     "--equation",
