@@ -59,6 +59,20 @@ pub enum Error {
         message: String,
     },
 
+    /// A command whose estimated work exceeds the budget (`--max-steps`).
+    #[error("{what} would take about {estimate:.1e} step-evaluations ({runs} run{}; a step-evaluation is one force evaluation of a one-degree-of-freedom equation), over the budget of {budget:.1e}: raise it with --max-steps {:.1e}, or ask for fewer, larger or shorter steps", if *runs == 1 { "" } else { "s" }, estimate * 1.01)]
+    Budget {
+        what: String,
+        estimate: f64,
+        runs: usize,
+        budget: f64,
+    },
+
+    /// Writing the output failed, which stopped the computation (the write error itself is
+    /// reported by the caller).
+    #[error("the output could not be written")]
+    OutputFailed,
+
     /// The user asked to stop (Ctrl-C, SIGTERM).
     #[error("interrupted")]
     Interrupted,

@@ -2,6 +2,7 @@
 
 pub mod advise;
 pub mod baseline;
+pub mod budget;
 pub mod check;
 pub mod figures;
 pub mod fullmap;
@@ -13,6 +14,7 @@ pub mod ssp;
 pub mod sweep;
 pub mod table;
 pub mod theory;
+pub mod work;
 
 use crate::error::{Error, Result};
 
@@ -56,13 +58,21 @@ pub fn check_range(min: f64, max: f64) -> Result<()> {
     Ok(())
 }
 
+/// The most step sizes a grid may have (a sweep streams its rows, so this bounds only the
+/// grid itself and the time spent on the rows' fixed costs).
+pub const POINTS_MAX: usize = 1_000_000;
+
 impl Grid {
     /// Validate a range ([`check_range`]) and `points >= 1` (a single value when
     /// `min == max`).
     pub fn new(min: f64, max: f64, points: usize, spacing: Spacing) -> Result<Self> {
         check_range(min, max)?;
-        if points == 0 {
-            return Err(Error::invalid("--points", points, "at least 1"));
+        if !(1..=POINTS_MAX).contains(&points) {
+            return Err(Error::invalid(
+                "--points",
+                points,
+                format!("from 1 to {POINTS_MAX} step sizes"),
+            ));
         }
         Ok(Grid {
             min,

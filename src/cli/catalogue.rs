@@ -61,7 +61,8 @@ impl Report for MethodCatalogue {
             "order (damped)",
             "f/step",
             "update",
-        ]);
+        ])
+        .drop_first(&["aliases", "order (damped)", "family", "f/step"]);
         for m in &self.methods {
             t.rows.push(vec![
                 m.name.clone(),
@@ -145,7 +146,10 @@ pub fn methods(a: CatalogueArgs) -> anyhow::Result<ExitCode> {
         teq: crate::VERSION,
         methods: methods::catalogue(),
     };
-    report::write_output(None, report::render(&c, a.format)?.as_bytes())?;
+    report::write_output(
+        None,
+        report::render(&c, a.format, &super::ui::stdout_style())?.as_bytes(),
+    )?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -154,6 +158,9 @@ pub fn equations(a: CatalogueArgs) -> anyhow::Result<ExitCode> {
         teq: crate::VERSION,
         equations: equations::catalogue(),
     };
-    report::write_output(None, report::render(&c, a.format)?.as_bytes())?;
+    report::write_output(
+        None,
+        report::render(&c, a.format, &super::ui::stdout_style())?.as_bytes(),
+    )?;
     Ok(ExitCode::SUCCESS)
 }

@@ -8,7 +8,10 @@ mod check;
 mod limits;
 mod order;
 mod plot;
+mod shell;
 mod sweep;
+pub mod ui;
+mod work;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -20,13 +23,30 @@ use crate::equations::{AnyEquation, Params, parse_complex as scalar_parse_comple
 use crate::methods::{Method, MethodOptions};
 use crate::report::{self, Format, Report};
 
+pub use ui::ColorChoice;
+
 /// teq: measure how time integrators behave on the test equations of the cs533d notes:
 /// stability, monotonicity and damping limits, and convergence order.
 #[derive(Debug, Parser)]
-#[command(name = "teq", version, about, long_about = None, propagate_version = true)]
+#[command(
+    name = "teq",
+    version,
+    about,
+    long_about = None,
+    propagate_version = true,
+    after_help = "Start with `teq sweep`, `teq limits` or `teq table`; docs/guide.md walks through them."
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
+    /// When to colour status words and errors: auto (on a terminal, unless NO_COLOR is set),
+    /// always, never.
+    #[arg(long, global = true, value_enum, default_value_t = ui::ColorChoice::Auto)]
+    pub color: ui::ColorChoice,
+    /// Worker threads for the parallel runs [default: one per core]. Results do not depend on
+    /// it.
+    #[arg(long, global = true, value_name = "N")]
+    pub threads: Option<usize>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -49,6 +69,12 @@ pub enum Command {
     Advise(Box<advise::AdviseArgs>),
     /// Run regression cases (TOML files): exit 1 when a measured figure misses its expectation.
     Check(check::CheckArgs),
+    /// Cost against error: errors, force evaluations, solves and timed runs; the Pareto front.
+    Work(Box<work::WorkArgs>),
+    /// Print a shell completion script (bash, zsh, fish, powershell, elvish).
+    Completions(shell::CompletionsArgs),
+    /// Print a man page (roff): `teq man > teq.1`, `teq man sweep > teq-sweep.1`.
+    Man(shell::ManArgs),
 }
 
 thread_local! {
@@ -68,6 +94,16 @@ pub fn set_command_line(args: Vec<String>) {
 
 /// Run a parsed command line. Ok(code) is 0 on success, 1 when a check failed.
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    ui::set_color(cli.color);
+    if let Some(n) = cli.threads {
+        if !(1..=1024).contains(&n) {
+            return Err(crate::Error::invalid("--threads", n, "from 1 to 1024 threads").into());
+        }
+        // Fails only when a pool exists already (a second call in one process): keep it.
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global();
+    }
     match cli.command {
         Command::Methods(a) => catalogue::methods(a),
         Command::Equations(a) => catalogue::equations(a),
@@ -78,6 +114,9 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Plot(a) => plot::run(*a),
         Command::Advise(a) => advise::run(*a),
         Command::Check(a) => check::run(a),
+        Command::Work(a) => work::run(*a),
+        Command::Completions(a) => shell::completions(a),
+        Command::Man(a) => shell::man(a),
     }
 }
 
@@ -124,7 +163,7 @@ impl MethodArgs {
         };
         for m in &methods {
             for w in &m.warnings {
-                eprintln!("warning: {w}");
+                eprintln!("{} {w}", ui::warning_prefix());
             }
         }
         Ok(methods)
@@ -261,22 +300,67 @@ pub struct OutputArgs {
 }
 
 impl OutputArgs {
+    /// The format asked for (or named by the extension of `-o`).
+    pub fn format(&self) -> Format {
+        Format::resolve(self.format, self.output.as_deref())
+    }
+
+    /// Open the destination now, before any work, so that a bad `-o` fails fast.
+    pub fn open(&self) -> anyhow::Result<report::Sink> {
+        report::Sink::create(self.output.as_deref())
+    }
+
+    /// How a table is drawn on this destination: fitted and coloured on standard output only.
+    pub fn style(&self, sink: &report::Sink) -> report::Style {
+        if sink.is_stdout() {
+            ui::stdout_style()
+        } else {
+            report::Style::PLAIN
+        }
+    }
+
+    /// Render a whole report into `sink` and make it final.
+    pub fn write_to<R: Report>(&self, mut sink: report::Sink, r: &R) -> anyhow::Result<()> {
+        use std::io::Write;
+        let text = report::render(r, self.format(), &self.style(&sink))?;
+        sink.write_all(text.as_bytes())
+            .map_err(|e| anyhow::Error::new(e).context(sink.describe()))?;
+        sink.finish()
+    }
+
+    /// Open, render and write a whole report.
     pub fn write<R: Report>(&self, r: &R) -> anyhow::Result<()> {
-        let format = Format::resolve(self.format, self.output.as_deref());
-        let text = report::render(r, format)?;
-        report::write_output(self.output.as_deref(), text.as_bytes())
+        let sink = self.open()?;
+        self.write_to(sink, r)
+    }
+}
+
+/// `--max-steps`: the budget of work a command may take.
+#[derive(Debug, Args, Clone)]
+pub struct BudgetArgs {
+    /// Budget of work in step-evaluations (time steps x force evaluations per step x size of
+    /// the equation, summed over the runs); a command estimated over it is refused before it
+    /// starts. `inf` lifts the limit.
+    #[arg(long = "max-steps", value_name = "N", default_value_t = crate::analysis::budget::DEFAULT_MAX_STEPS)]
+    pub max_steps: f64,
+}
+
+impl BudgetArgs {
+    pub fn resolve(&self) -> crate::Result<crate::analysis::budget::Budget> {
+        crate::analysis::budget::Budget::new(self.max_steps)
     }
 }
 
 /// `--dt MIN:MAX`, `--points`, `--spacing`.
 #[derive(Debug, Args, Clone)]
 pub struct GridArgs {
-    /// Step sizes `MIN:MAX` (or one step) [default: 0.01:2.5].
+    /// Step sizes `MIN:MAX` (or one step) [default: 0.01:2.5 for sweep; for work, scaled dt
+    /// 1e-3:0.5 divided by the rate].
     #[arg(long = "dt", value_name = "MIN:MAX", allow_hyphen_values = true)]
     pub dt: Option<String>,
-    /// Number of step sizes in the grid.
-    #[arg(long, default_value_t = 6)]
-    pub points: usize,
+    /// Number of step sizes in the grid [default: 6 for sweep, 12 for work].
+    #[arg(long)]
+    pub points: Option<usize>,
     /// Grid spacing.
     #[arg(long, value_enum, default_value_t = SpacingArg::Log)]
     pub spacing: SpacingArg,
@@ -289,13 +373,13 @@ pub enum SpacingArg {
 }
 
 impl GridArgs {
-    pub fn resolve(&self, default: &str) -> crate::Result<Grid> {
+    pub fn resolve(&self, default: &str, default_points: usize) -> crate::Result<Grid> {
         let (min, max) = parse_range(self.dt.as_deref().unwrap_or(default))?;
         let spacing = match self.spacing {
             SpacingArg::Log => Spacing::Log,
             SpacingArg::Lin => Spacing::Lin,
         };
-        Grid::new(min, max, self.points, spacing)
+        Grid::new(min, max, self.points.unwrap_or(default_points), spacing)
     }
 }
 

@@ -73,6 +73,14 @@ impl Report for AdviceReport {
             "amp loss/s",
             "period err",
             "K_max",
+        ])
+        .drop_first(&[
+            "K_max",
+            "solves/frame",
+            "period err",
+            "monotone@frame",
+            "substep",
+            "amp loss/s",
         ]);
         t.title
             .push(format!("teq advise: {}", self.equation.description));

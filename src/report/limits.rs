@@ -123,6 +123,19 @@ impl Report for LimitsReport {
             "period err",
             "amp/period",
             "amp limit",
+        ])
+        // A repeated header drops its last column first (the monotone's simulated and theory).
+        .drop_first(&[
+            "C*FE",
+            "amp/period",
+            "period err",
+            "ssp C",
+            "amp limit",
+            "rho_inf",
+            "simulated",
+            "theory",
+            "xi",
+            "simulated",
         ]);
         t.title
             .push(format!("teq limits: {}", self.equation.description));

@@ -1,25 +1,27 @@
 //! Writers: every output format reads the same serializable result types.
 //!
 //! A report renders as an aligned terminal table, Markdown, CSV (one flat row per result) or
-//! JSON (the whole result, losslessly). Files are written whole or not at all: the text goes
-//! to a temporary file beside the target, which is then renamed over it.
+//! JSON (the whole result, losslessly). Reports with many rows stream them ([`stream`]). Files
+//! are written whole or not at all, and nothing is clobbered ([`output`]).
 
 mod advise;
 mod check;
 mod limits;
 pub mod num;
+pub mod output;
 pub mod plot;
+pub mod stream;
 mod summary;
 pub mod sweep;
-mod table;
+pub mod table;
+pub mod work;
 
-use std::io::Write;
 use std::path::Path;
 
-use anyhow::Context;
 use serde::Serialize;
 
-pub use table::Table;
+pub use output::{Sink, is_broken_pipe, write_output};
+pub use table::{Style, Table};
 
 /// An output format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -56,8 +58,8 @@ pub trait Report: Serialize {
     fn table(&self) -> Table;
 }
 
-/// Render a report in a format.
-pub fn render<R: Report>(report: &R, format: Format) -> anyhow::Result<String> {
+/// Render a report in a format (a table fitted and coloured per `style`).
+pub fn render<R: Report>(report: &R, format: Format, style: &Style) -> anyhow::Result<String> {
     Ok(match format {
         Format::Json => {
             let mut s = serde_json::to_string_pretty(report)?;
@@ -71,31 +73,12 @@ pub fn render<R: Report>(report: &R, format: Format) -> anyhow::Result<String> {
             }
             String::from_utf8(w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))?)?
         }
-        Format::Table => report.table().render_text(),
+        Format::Table => report.table().render_text(style),
         Format::Markdown => report.table().render_markdown(),
     })
 }
 
-/// Write bytes to a file atomically (temporary file in the same folder, then rename), or to
-/// standard output for `-`. A broken pipe on standard output is not an error.
-pub fn write_output(output: Option<&Path>, bytes: &[u8]) -> anyhow::Result<()> {
-    match output {
-        None => write_stdout(bytes),
-        Some(p) if p.as_os_str() == "-" => write_stdout(bytes),
-        Some(p) => write_file_atomic(p, |f| f.write_all(bytes).map_err(Into::into)),
-    }
-}
-
-fn write_stdout(bytes: &[u8]) -> anyhow::Result<()> {
-    let mut out = std::io::stdout().lock();
-    match out.write_all(bytes).and_then(|_| out.flush()) {
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        r => r.context("could not write to standard output"),
-    }
-}
-
-/// A temporary-file builder whose file, once renamed over the target, has the permissions of
-/// an ordinary new file (read for all) rather than the private 0600 of a temporary file.
+/// A temporary-file builder for the figures' writer (see [`output`] for the rules).
 pub(crate) fn output_builder(prefix: &str) -> tempfile::Builder<'_, 'static> {
     let mut b = tempfile::Builder::new();
     b.prefix(prefix);
@@ -105,24 +88,4 @@ pub(crate) fn output_builder(prefix: &str) -> tempfile::Builder<'_, 'static> {
         b.permissions(std::fs::Permissions::from_mode(0o644));
     }
     b
-}
-
-/// Create `path` whole or not at all: `fill` writes into a temporary file in the same folder,
-/// which replaces `path` only when `fill` succeeded.
-pub fn write_file_atomic(
-    path: &Path,
-    fill: impl FnOnce(&mut std::fs::File) -> anyhow::Result<()>,
-) -> anyhow::Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let mut tmp = output_builder(".teq-")
-        .tempfile_in(dir)
-        .with_context(|| format!("could not create output file '{}'", path.display()))?;
-    fill(tmp.as_file_mut())
-        .with_context(|| format!("could not write output file '{}'", path.display()))?;
-    tmp.persist(path)
-        .with_context(|| format!("could not create output file '{}'", path.display()))?;
-    Ok(())
 }
