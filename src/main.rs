@@ -1,7 +1,5 @@
 use std::process::ExitCode;
 
-use clap::Parser;
-
 /// Exit code after Ctrl-C or SIGTERM (128 + SIGINT, as shells report it).
 const INTERRUPTED: u8 = 130;
 
@@ -32,7 +30,7 @@ fn install_signal_handler() {
 
 fn main() -> ExitCode {
     teq::report::output::note_closed_stdout();
-    let cli = teq::cli::Cli::parse();
+    let cli = teq::cli::Cli::parse_args();
     teq::cli::set_command_line(std::env::args().skip(1).collect());
     install_signal_handler();
     match teq::cli::run(cli) {

@@ -49,6 +49,37 @@ pub struct Cli {
     pub threads: Option<usize>,
 }
 
+impl Cli {
+    /// The command line as clap sees it, with negative numbers accepted as values everywhere
+    /// (`--t-end -1` reaches teq's own check rather than clap's "unexpected argument").
+    pub fn command_line() -> clap::Command {
+        fn negative_numbers(cmd: clap::Command) -> clap::Command {
+            let cmd = cmd.mut_args(|a| {
+                if a.get_action().takes_values() {
+                    a.allow_negative_numbers(true)
+                } else {
+                    a
+                }
+            });
+            let names: Vec<String> = cmd
+                .get_subcommands()
+                .map(|c| c.get_name().to_string())
+                .collect();
+            names
+                .iter()
+                .fold(cmd, |cmd, name| cmd.mut_subcommand(name, negative_numbers))
+        }
+        negative_numbers(<Cli as clap::CommandFactory>::command())
+    }
+
+    /// Parse the process's arguments (exits with clap's message and code 2 on a usage error).
+    pub fn parse_args() -> Cli {
+        use clap::FromArgMatches;
+        let matches = Cli::command_line().get_matches();
+        Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
+    }
+}
+
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// List the methods: name, aliases, family, explicit or implicit, claimed order.
@@ -148,11 +179,25 @@ impl MethodArgs {
         let nx = eq.map(|e| if e.is_first_order() { 0 } else { 1 });
         let methods = match &self.methods {
             Some(list) => {
-                let methods = Method::parse_list(list, &opts)?;
+                let mut methods = Method::parse_list(list, &opts)?;
                 if let (Some(e), Some(nx)) = (eq, nx) {
+                    // `all` and `notes` stand for those of their methods that apply; a method
+                    // named on its own must apply.
+                    let named: Vec<String> = list
+                        .split(',')
+                        .map(str::trim)
+                        .filter(|p| {
+                            !p.eq_ignore_ascii_case("all") && !p.eq_ignore_ascii_case("notes")
+                        })
+                        .filter_map(|p| Method::from_name(p, &opts).ok())
+                        .map(|m| m.name)
+                        .collect();
                     for m in &methods {
-                        m.check_applies(e.name(), nx)?;
+                        if named.contains(&m.name) {
+                            m.check_applies(e.name(), nx)?;
+                        }
                     }
+                    methods.retain(|m| m.check_applies(e.name(), nx).is_ok());
                 }
                 methods
             }

@@ -3,7 +3,7 @@
 
 use std::process::ExitCode;
 
-use clap::{Args, CommandFactory};
+use clap::Args;
 
 use super::Cli;
 
@@ -17,7 +17,7 @@ pub struct CompletionsArgs {
 /// Write a completion script for `shell` to standard output. Install, e.g. for bash:
 /// `teq completions bash > ~/.local/share/bash-completion/completions/teq`.
 pub fn completions(a: CompletionsArgs) -> anyhow::Result<ExitCode> {
-    let mut cmd = Cli::command();
+    let mut cmd = Cli::command_line();
     let mut out = Vec::new();
     clap_complete::generate(a.shell, &mut cmd, "teq", &mut out);
     crate::report::write_output(None, &out)?;
@@ -33,7 +33,7 @@ pub struct ManArgs {
 /// Write a man page (roff) to standard output: `teq man > teq.1; man ./teq.1`, and one per
 /// subcommand (`teq man sweep > teq-sweep.1`).
 pub fn man(a: ManArgs) -> anyhow::Result<ExitCode> {
-    let root = Cli::command();
+    let root = Cli::command_line();
     let cmd = match &a.command {
         None => root,
         Some(name) => {
