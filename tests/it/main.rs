@@ -7,7 +7,9 @@ use std::cell::Cell;
 
 mod alloc;
 mod cli;
+mod conventions;
 mod convergence;
+mod doc_examples;
 mod hard;
 mod limits;
 mod modes;
