@@ -17,6 +17,7 @@ pub mod error;
 pub mod input;
 pub mod linalg;
 pub mod methods;
+pub mod num;
 pub mod real;
 pub mod report;
 

@@ -51,6 +51,13 @@ pub const SPECTRAL_TOL: f64 = 1e-10;
 pub const SIMULATED_TOL: f64 = 1e-6;
 /// Steps of a simulated stability run.
 pub const SIM_STEPS: u64 = 50_000;
+/// Widest simulated scan, in decades of the scaled step.
+pub const SIM_DECADES_MAX: i32 = 12;
+/// Steps of a simulated stability probe on a nonlinear equation, where simulation is the
+/// measurement itself: drag's stiffness `2 c |v|` only falls as the run decays, so growth, if
+/// any, shows in the first steps; a probe of [`SIM_STEPS`] gives the same limits to the digits
+/// shown (docs/performance.md) at a tenth of the cost.
+pub const SIM_STEPS_NONLINEAR: u64 = 5_000;
 /// Steps of a simulated monotonicity run.
 pub const MONO_STEPS: u64 = 2_000;
 /// Systems up to this many degrees of freedom are simulated to confirm their limits.
@@ -516,7 +523,12 @@ impl<'a> Analyzer<'a> {
     }
 
     fn stable_simulated(&self, s: f64) -> Result<bool> {
-        Ok(!self.simulate(s, SIM_STEPS, false)?.amplitude_grew())
+        let steps = if self.eq.is_linear() {
+            SIM_STEPS
+        } else {
+            SIM_STEPS_NONLINEAR
+        };
+        Ok(!self.simulate(s, steps, false)?.amplitude_grew())
     }
 
     fn monotone_simulated(&self, s: f64) -> Result<bool> {
@@ -536,8 +548,12 @@ impl<'a> Analyzer<'a> {
                 range.1.max(hi / r * self.rate),
             );
         }
-        if range.0.is_finite() {
-            range
+        if range.0.is_finite() && range.0 > 0.0 {
+            // Modes of wildly different rates (an overdamped oscillator with D = 1e300 has
+            // rates 1e300 and 1e-300) would stretch the scan over hundreds of decades of
+            // 50 000-step runs: the simulation confirms the fastest modes' limits, which are
+            // the binding ones, within SIM_DECADES_MAX decades of the lowest.
+            (range.0, range.1.min(range.0 * 10f64.powi(SIM_DECADES_MAX)))
         } else {
             (1e-2, SCAN_MAX)
         }

@@ -121,10 +121,27 @@ pub fn step_counts(t_end: f64, dt_min: f64, dt_max: f64, points: usize) -> Resul
     if n_hi.partial_cmp(&n_lo).is_none_or(|o| o.is_lt()) || !n_hi.is_finite() || n_hi > 1.8e19 {
         return Err(crate::Error::invalid(
             "--dt",
-            format!("{dt_min}:{dt_max}"),
+            format!("{}:{}", crate::num::Num(dt_min), crate::num::Num(dt_max)),
             format!(
-                "steps T/N for whole N within the range; with T = {t_end} there is none (widen the range or change --t-end)"
+                "steps T/N for whole N within the range; with T = {} there is none (widen the range or change --t-end)",
+                crate::num::Num(t_end)
             ),
+        ));
+    }
+    // Rounding in T / dt can put the end counts one off: step them inward until T / N is in
+    // the range as computed.
+    let (mut n_lo, mut n_hi) = (n_lo, n_hi);
+    while t_end / n_lo > dt_max && n_lo < n_hi {
+        n_lo += 1.0;
+    }
+    while t_end / n_hi < dt_min && n_hi > n_lo {
+        n_hi -= 1.0;
+    }
+    if points > crate::analysis::POINTS_MAX {
+        return Err(crate::Error::invalid(
+            "--points",
+            points,
+            format!("from 2 to {} step sizes", crate::analysis::POINTS_MAX),
         ));
     }
     let pts = points.max(2);
@@ -138,6 +155,18 @@ pub fn step_counts(t_end: f64, dt_min: f64, dt_max: f64, points: usize) -> Resul
         })
         .collect();
     ns.dedup();
+    if ns.len() < 2 {
+        return Err(crate::Error::invalid(
+            "--dt",
+            format!("{}:{}", crate::num::Num(dt_min), crate::num::Num(dt_max)),
+            format!(
+                "a range holding at least two steps T/N for whole N (T = {}); it holds only \
+                 dt = {}: widen the range",
+                crate::num::Num(t_end),
+                crate::num::Num(t_end / ns[0] as f64)
+            ),
+        ));
+    }
     Ok(ns)
 }
 
@@ -413,5 +442,20 @@ mod tests {
         }
         // A range between two whole step counts has no step.
         assert!(step_counts(10.0, 0.3226, 0.33, 5).is_err());
+        // One whole count is not a fit.
+        assert!(step_counts(10.0, 0.5, 0.5, 5).is_err());
+        // Every count lands inside ranges whose ends are themselves T/N.
+        for (t, lo, hi) in [
+            (1.0, 0.1, 0.3),
+            (3.0, 0.3, 0.6),
+            (0.7, 0.07, 0.35),
+            (10.0, 1e-3, 0.1),
+        ] {
+            for n in step_counts(t, lo, hi, 9).unwrap() {
+                let h = t / n as f64;
+                assert!(h >= lo && h <= hi, "{t} {lo} {hi}: {h}");
+            }
+        }
+        assert!(step_counts(10.0, 1e-3, 0.3, 1_000_000_000).is_err());
     }
 }

@@ -141,16 +141,26 @@ impl RunRecord {
     }
 }
 
+/// Euclidean norm of `a - b`, scaled by the largest entry first so that it neither overflows
+/// nor underflows where the result is representable (a solution of size 1e200 has errors of
+/// size 1e200, whose squares are not).
 fn norm_diff(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(p, q)| (p - q) * (p - q))
-        .sum::<f64>()
-        .sqrt()
+    scaled_norm(a.iter().zip(b).map(|(p, q)| p - q))
 }
 
 fn norm(a: &[f64]) -> f64 {
-    a.iter().map(|p| p * p).sum::<f64>().sqrt()
+    scaled_norm(a.iter().copied())
+}
+
+fn scaled_norm(c: impl Iterator<Item = f64> + Clone) -> f64 {
+    let m = c.clone().fold(
+        0.0f64,
+        |m, c| if c.is_nan() { f64::NAN } else { m.max(c.abs()) },
+    );
+    if m == 0.0 || !m.is_finite() {
+        return m;
+    }
+    m * c.map(|c| (c / m) * (c / m)).sum::<f64>().sqrt()
 }
 
 fn amax(a: &[f64]) -> f64 {
@@ -413,5 +423,21 @@ pub(crate) fn solver_failure(step: u64, e: StepError) -> Failure {
             singular: false,
             iterations,
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{norm, norm_diff};
+
+    #[test]
+    fn norms_do_not_overflow_or_underflow_where_the_result_is_finite() {
+        let close = |a: f64, b: f64| (a - b).abs() <= 4.0 * f64::EPSILON * b;
+        assert!(close(norm(&[3e200, 4e200]), 5e200));
+        assert!(close(norm(&[3e-200, 4e-200]), 5e-200));
+        assert!(close(norm_diff(&[1e300], &[-1e300]), 2e300));
+        assert_eq!(norm(&[0.0, 0.0]), 0.0);
+        assert!(norm(&[f64::NAN, 1.0]).is_nan());
+        assert_eq!(norm(&[f64::INFINITY, 1.0]), f64::INFINITY);
     }
 }

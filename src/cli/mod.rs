@@ -439,6 +439,36 @@ pub struct TimeArgs {
     pub periods: Option<f64>,
 }
 
+/// The default end time, 10 / rate, refused when the rate makes it infinite or zero.
+pub fn default_t_end(eq: &AnyEquation) -> crate::Result<f64> {
+    let t = eq.default_t_end();
+    if !(t.is_finite() && t > 0.0) {
+        return Err(crate::Error::Input(format!(
+            "the default end time T = 10 / rate is {} for this equation (rate = {}): give --t-end",
+            crate::num::Num(t),
+            crate::num::Num(eq.rate().unwrap_or(1.0))
+        )));
+    }
+    Ok(t)
+}
+
+/// The default step range `lo / rate : hi / rate` (scaled steps `lo` to `hi`), refused when
+/// the rate makes it infinite or zero.
+pub fn default_dt_range(eq: &AnyEquation, lo: f64, hi: f64) -> crate::Result<(f64, f64)> {
+    let r = eq.rate().unwrap_or(1.0);
+    let (min, max) = (lo / r, hi / r);
+    if !(min.is_finite() && max.is_finite() && min > 0.0) {
+        return Err(crate::Error::Input(format!(
+            "the default steps dt = {lo} / rate to {hi} / rate are {}:{} for this equation \
+             (rate = {}): give --dt",
+            crate::num::Num(min),
+            crate::num::Num(max),
+            crate::num::Num(r)
+        )));
+    }
+    Ok((min, max))
+}
+
 impl TimeArgs {
     pub fn resolve(&self, eq: &AnyEquation) -> crate::Result<f64> {
         use crate::Error;
@@ -463,8 +493,21 @@ impl TimeArgs {
                     format!("equation '{}' does not oscillate; use --t-end", eq.name()),
                 )
             })?;
-            return Ok(p * period);
+            let t = p * period;
+            if !(t.is_finite() && t > 0.0) {
+                return Err(Error::invalid(
+                    "--periods",
+                    p,
+                    format!(
+                        "{} periods of {} make T = {}, not a finite time > 0",
+                        crate::num::Num(p),
+                        crate::num::Num(period),
+                        crate::num::Num(t)
+                    ),
+                ));
+            }
+            return Ok(t);
         }
-        Ok(eq.default_t_end())
+        default_t_end(eq)
     }
 }

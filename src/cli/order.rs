@@ -4,7 +4,7 @@ use std::process::ExitCode;
 
 use clap::Args;
 
-use super::{EquationArgs, MethodArgs, OutputArgs};
+use super::{BudgetArgs, EquationArgs, MethodArgs, OutputArgs};
 use crate::Error;
 use crate::analysis::order::{order, step_counts};
 use crate::analysis::parse_range;
@@ -26,6 +26,8 @@ pub struct OrderArgs {
     #[arg(long, default_value_t = 14)]
     pub points: usize,
     #[command(flatten)]
+    pub budget: BudgetArgs,
+    #[command(flatten)]
     pub output: OutputArgs,
 }
 
@@ -42,14 +44,11 @@ pub fn report(a: &OrderArgs) -> anyhow::Result<crate::analysis::order::OrderRepo
     let t_end = match a.t_end {
         Some(t) if t.is_finite() && t > 0.0 => t,
         Some(t) => return Err(Error::invalid("--t-end", t, "a finite time > 0").into()),
-        None => equation.default_t_end(),
+        None => super::default_t_end(&equation)?,
     };
     let (min, max) = match &a.dt {
         Some(s) => parse_range(s)?,
-        None => {
-            let r = equation.rate().unwrap_or(1.0);
-            (1e-3 / r, 0.3 / r)
-        }
+        None => super::default_dt_range(&equation, 1e-3, 0.3)?,
     };
     crate::analysis::check_range(min, max)?;
     if a.points < 2 {
@@ -61,6 +60,7 @@ pub fn report(a: &OrderArgs) -> anyhow::Result<crate::analysis::order::OrderRepo
         .into());
     }
     let counts = step_counts(t_end, min, max, a.points)?;
+    super::sweep::check_budget("this order study", &a.budget, &methods, &equation, &counts)?;
     Ok(order(&methods, &equation, t_end, &counts)?)
 }
 

@@ -62,14 +62,13 @@ pub fn step_counts(t_end: f64, dts: &[f64]) -> crate::Result<Vec<u64>> {
     dts.iter()
         .map(|&dt| {
             steps_for(t_end, dt).ok_or_else(|| {
-                Error::invalid(
-                    "--t-end",
-                    t_end,
-                    format!(
-                        "at most 1.8e19 steps of dt = {dt}; T / dt is {:.3e}",
-                        t_end / dt
-                    ),
-                )
+                Error::Input(format!(
+                    "T = {} with dt = {} is {:.3e} steps, more than a run can count (1.8e19): \
+                     give a shorter --t-end or a larger --dt",
+                    crate::num::Num(t_end),
+                    crate::num::Num(dt),
+                    t_end / dt
+                ))
             })
         })
         .collect()

@@ -58,9 +58,11 @@ pub struct WorkArgs {
 
 /// The step grid: `--dt`, else scaled dt 1e-3 to 0.5 over the equation's rate.
 pub fn grid(a: &WorkArgs, eq: &crate::equations::AnyEquation) -> crate::Result<Vec<f64>> {
-    let default = match eq.rate() {
-        Some(r) if r.is_finite() && r > 0.0 => format!("{}:{}", 1e-3 / r, 0.5 / r),
-        _ => "1e-3:0.5".into(),
+    let default = if a.grid.dt.is_some() {
+        String::new()
+    } else {
+        let (min, max) = super::default_dt_range(eq, 1e-3, 0.5)?;
+        format!("{min:e}:{max:e}")
     };
     Ok(a.grid.resolve(&default, 12)?.values())
 }

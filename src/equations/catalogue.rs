@@ -183,6 +183,29 @@ fn positive(arg: &str, v: f64) -> Result<f64> {
     }
 }
 
+/// Rates (|lambda|, sqrt K, D, K / D, c |v0|) are kept within `1 / RATE_RANGE ..= RATE_RANGE`:
+/// the one-step maps square them and multiply them by steps of up to 1e6 / rate, and beyond
+/// this range double precision overflows or underflows, so that no verdict would be honest.
+pub const RATE_RANGE: f64 = 1e150;
+
+/// Whether the rate that `v` sets (`rate`) is zero or within [`RATE_RANGE`].
+fn representable(arg: &str, v: impl ToString, rate: f64, what: &str) -> Result<()> {
+    if rate == 0.0 || (1.0 / RATE_RANGE..=RATE_RANGE).contains(&rate) {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            arg,
+            v,
+            format!(
+                "a value whose rate {what} = {} lies within 1e-150 to 1e150 (the one-step maps \
+                 square rates and multiply them by steps; beyond this double precision \
+                 overflows or underflows)",
+                crate::num::Num(rate)
+            ),
+        ))
+    }
+}
+
 fn non_negative(arg: &str, v: f64) -> Result<f64> {
     if v.is_finite() && v >= 0.0 {
         Ok(v)
@@ -301,7 +324,12 @@ impl AnyEquation {
             ..p.clone()
         };
         let x0 = finite("--x0", p.x0.unwrap_or(1.0))?;
-        let oscillator = |kind, k, d, v0| -> Result<AnyEquation> {
+        let oscillator = |kind, k: f64, d: f64, v0| -> Result<AnyEquation> {
+            representable("--k", k, k.sqrt(), "sqrt(K)")?;
+            representable("--d", d, d, "D")?;
+            if k > 0.0 && d > 0.0 {
+                representable("--d", d, k / d, "K / D")?;
+            }
             Ok(AnyEquation::Oscillator(Oscillator::new(
                 kind,
                 k,
@@ -315,6 +343,12 @@ impl AnyEquation {
                 let lambda = p.lambda.unwrap_or(Complex::new(-1.0, 0.0));
                 finite("--lambda", lambda.re)?;
                 finite("--lambda", lambda.im)?;
+                let given = if lambda.im == 0.0 {
+                    crate::num::Num(lambda.re).to_string()
+                } else {
+                    crate::num::complex(lambda)
+                };
+                representable("--lambda", given, lambda.norm(), "|lambda|")?;
                 Ok(if lambda.im == 0.0 {
                     AnyEquation::Scalar(Scalar::new(lambda.re, x0))
                 } else {
@@ -344,11 +378,13 @@ impl AnyEquation {
                 non_negative("--d", p.d.unwrap_or(0.2))?,
                 p.v0.unwrap_or(0.0),
             ),
-            _ => Ok(AnyEquation::Drag(Drag {
-                c: positive("--c", p.c.unwrap_or(1.0))?,
-                x0,
-                v0: finite("--v0", p.v0.unwrap_or(1.0))?,
-            })),
+            _ => {
+                let c = positive("--c", p.c.unwrap_or(1.0))?;
+                let v0 = finite("--v0", p.v0.unwrap_or(1.0))?;
+                representable("--c", c, c, "c")?;
+                representable("--v0", v0, c * v0.abs(), "c |v0|")?;
+                Ok(AnyEquation::Drag(Drag { c, x0, v0 }))
+            }
         }
     }
 }

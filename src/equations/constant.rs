@@ -1,5 +1,6 @@
 //! Constant acceleration `a = g` (cs533d slide 10): gravity dominating the force.
 
+use crate::num::Num;
 use serde_json::json;
 
 use super::{Equation, EquationSummary, Monitor, Spectral, params};
@@ -83,7 +84,9 @@ impl Equation for Constant {
             name: "constant",
             description: format!(
                 "constant a = g, g = {}, x0 = {}, v0 = {}",
-                self.g, self.x0, self.v0
+                Num(self.g),
+                Num(self.x0),
+                Num(self.v0)
             ),
             parameters: params(&[
                 ("g", json!(self.g)),

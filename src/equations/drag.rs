@@ -1,10 +1,11 @@
 //! Quadratic drag `a = -c v |v|`: the one nonlinear test equation.
 
+use crate::num::Num;
 use serde_json::json;
 
 use super::{Block, Equation, EquationSummary, Monitor, Spectral, params};
 use crate::dim::Fixed;
-use crate::linalg::{DenseFactor, stage_matrix};
+use crate::linalg::DenseFactor;
 use crate::methods::StepError;
 use crate::real::Real;
 
@@ -44,22 +45,24 @@ impl Equation for Drag {
     fn factor<T: Real>(
         &self,
         f: &mut DenseFactor<T>,
-        hcx: &[T],
+        _hcx: &[T],
         hcv: &[T],
         at: Option<(&[T], &[T])>,
     ) -> Result<(), StepError> {
         let s = f.n();
-        // dF/dv = -2 c |V_i| at each stage's velocity.
-        let fv: Vec<T> = (0..s)
-            .map(|i| {
-                let v = at.map_or(T::zero(), |(_, v)| v[i]);
-                -T::from_f64(2.0 * self.c) * v.abs()
-            })
-            .collect();
-        let fx = vec![T::zero(); s];
-        let mut m = vec![T::zero(); s * s];
-        stage_matrix(s, 1, None, &fx, &fv, true, hcx, hcv, &mut m);
-        f.factor_from(&m).map_err(|_| StepError::Singular)
+        // Row i of the stage matrix: delta_ij - h Cv_ij dF/dv(V_i), with dF/dv = -2 c |V_i|
+        // (what `stage_matrix` builds, written out so that a Newton iteration allocates nothing).
+        let two_c = T::from_f64(2.0 * self.c);
+        f.factor_with(|m| {
+            for i in 0..s {
+                let fv = -two_c * at.map_or(T::zero(), |(_, v)| v[i]).abs();
+                for j in 0..s {
+                    let identity = if i == j { T::one() } else { T::zero() };
+                    m[i * s + j] = identity - hcv[i * s + j] * fv;
+                }
+            }
+        })
+        .map_err(|_| StepError::Singular)
     }
     fn initial(&self, x: &mut [f64], v: &mut [f64]) {
         x[0] = self.x0;
@@ -97,7 +100,9 @@ impl Equation for Drag {
             name: "drag",
             description: format!(
                 "drag a = -c v|v|, c = {}, x0 = {}, v0 = {}",
-                self.c, self.x0, self.v0
+                Num(self.c),
+                Num(self.x0),
+                Num(self.v0)
             ),
             parameters: params(&[
                 ("c", json!(self.c)),

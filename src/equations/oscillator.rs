@@ -1,6 +1,7 @@
 //! The linear oscillator `a = -K x - D v` and its two pure cases, the spring `a = -K x` and
 //! damping `a = -D v` (cs533d slides 11-15).
 
+use crate::num::Num;
 use serde_json::json;
 
 use super::{Block, Equation, EquationSummary, Mode, ModeKind, Monitor, Spectral, params};
@@ -180,7 +181,7 @@ impl Equation for Oscillator {
         v[0] = -self.k * self.x0 * phi + self.v0 * dphi;
     }
     fn amplitude(&self, x: &[f64], v: &[f64]) -> f64 {
-        (self.k * x[0] * x[0] + v[0] * v[0]).sqrt()
+        (self.k.sqrt() * x[0]).hypot(v[0])
     }
     fn monitor(&self) -> Option<Monitor> {
         let x = Monitor {
@@ -232,7 +233,9 @@ impl Equation for Oscillator {
             OscillatorKind::Spring => (
                 format!(
                     "spring a = -K x, K = {}, x0 = {}, v0 = {}",
-                    self.k, self.x0, self.v0
+                    Num(self.k),
+                    Num(self.x0),
+                    Num(self.v0)
                 ),
                 params(&[
                     ("k", json!(self.k)),
@@ -243,7 +246,9 @@ impl Equation for Oscillator {
             OscillatorKind::Damping => (
                 format!(
                     "damping a = -D v, D = {}, x0 = {}, v0 = {}",
-                    self.d, self.x0, self.v0
+                    Num(self.d),
+                    Num(self.x0),
+                    Num(self.v0)
                 ),
                 params(&[
                     ("d", json!(self.d)),
@@ -254,11 +259,11 @@ impl Equation for Oscillator {
             OscillatorKind::Oscillator => (
                 format!(
                     "oscillator a = -K x - D v, K = {}, D = {} ({}), x0 = {}, v0 = {}",
-                    self.k,
-                    self.d,
+                    Num(self.k),
+                    Num(self.d),
                     self.regime().name(),
-                    self.x0,
-                    self.v0
+                    Num(self.x0),
+                    Num(self.v0)
                 ),
                 params(&[
                     ("k", json!(self.k)),

@@ -1,6 +1,7 @@
 //! The first-order test equation `x' = lambda x` (cs533d, the stability lectures), for real and
 //! complex `lambda`.
 
+use crate::num::Num;
 use serde_json::json;
 
 use super::{Block, Equation, EquationSummary, Mode, ModeKind, Monitor, Spectral, params};
@@ -107,7 +108,8 @@ impl Equation for Scalar {
             name: "scalar",
             description: format!(
                 "scalar x' = lambda x, lambda = {}, x0 = {}",
-                self.lambda, self.x0
+                Num(self.lambda),
+                Num(self.x0)
             ),
             parameters: params(&[
                 ("lambda", json!({"re": self.lambda, "im": 0.0})),
@@ -207,7 +209,8 @@ impl Equation for ComplexScalar {
             name: "scalar",
             description: format!(
                 "scalar x' = lambda x, lambda = {}, x0 = {}",
-                self.lambda, self.x0
+                crate::num::complex(self.lambda),
+                Num(self.x0)
             ),
             parameters: params(&[
                 (

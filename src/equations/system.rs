@@ -806,15 +806,24 @@ impl Equation for SecondOrder {
     }
     fn amplitude(&self, x: &[f64], v: &[f64]) -> f64 {
         if !self.energy {
-            return x.iter().chain(v).map(|c| c * c).sum::<f64>().sqrt();
+            return x.iter().chain(v).fold(0.0, |n: f64, c| n.hypot(*c));
         }
         // The energy norm sqrt(x^T K x + v^T M v).
+        // Computed on the state divided by its largest entry, so that neither overflows.
+        let s = x.iter().chain(v).fold(0.0f64, |m, c| m.max(c.abs()));
+        if s == 0.0 || !s.is_finite() {
+            return s;
+        }
+        let (xs, vs): (Vec<f64>, Vec<f64>) = (
+            x.iter().map(|c| c / s).collect(),
+            v.iter().map(|c| c / s).collect(),
+        );
         let (mut kx, mut mv) = (vec![0.0; self.n], vec![0.0; self.n]);
-        self.k.mul_acc(x, 1.0, &mut kx);
-        self.mass.mul_acc(v, &mut mv);
-        let e: f64 = x.iter().zip(&kx).map(|(a, b)| a * b).sum::<f64>()
-            + v.iter().zip(&mv).map(|(a, b)| a * b).sum::<f64>();
-        e.max(0.0).sqrt()
+        self.k.mul_acc(&xs, 1.0, &mut kx);
+        self.mass.mul_acc(&vs, &mut mv);
+        let e: f64 = xs.iter().zip(&kx).map(|(a, b)| a * b).sum::<f64>()
+            + vs.iter().zip(&mv).map(|(a, b)| a * b).sum::<f64>();
+        s * e.max(0.0).sqrt()
     }
     fn monitor(&self) -> Option<Monitor> {
         None
@@ -1039,7 +1048,7 @@ impl Equation for FirstOrder {
         }
     }
     fn amplitude(&self, _x: &[f64], y: &[f64]) -> f64 {
-        y.iter().map(|c| c * c).sum::<f64>().sqrt()
+        y.iter().fold(0.0, |n: f64, c| n.hypot(*c))
     }
     fn monitor(&self) -> Option<Monitor> {
         None

@@ -164,58 +164,69 @@ impl<T: Real> DenseCholesky<T> {
 /// Cholesky when the matrix is symmetric and positive definite (cheaper, and stable without
 /// pivoting), LU with partial pivoting otherwise.
 #[derive(Clone, Debug)]
-pub enum DenseFactor<T> {
-    Lu(DenseLu<T>),
-    Cholesky(DenseCholesky<T>),
+pub struct DenseFactor<T> {
+    n: usize,
+    lu: DenseLu<T>,
+    cholesky: DenseCholesky<T>,
+    /// Which of the two holds the current factorization.
+    use_cholesky: bool,
+    /// Where [`DenseFactor::factor_with`] builds the matrix.
+    scratch: Vec<T>,
 }
 
 impl<T: Real> DenseFactor<T> {
+    /// Storage for n x n factorizations, allocated once: refactoring allocates nothing.
     pub fn new(n: usize) -> Self {
-        DenseFactor::Lu(DenseLu::new(n))
+        DenseFactor {
+            n,
+            lu: DenseLu::new(n),
+            cholesky: DenseCholesky::new(n),
+            use_cholesky: false,
+            scratch: vec![T::zero(); n * n],
+        }
     }
 
     /// Factor `m` (row-major n x n).
     pub fn factor_from(&mut self, m: &[T]) -> Result<(), Singular> {
-        let n = self.n();
+        let n = self.n;
         debug_assert_eq!(m.len(), n * n);
         let symmetric = (0..n).all(|i| (0..i).all(|j| m[i * n + j] == m[j * n + i]));
         if symmetric {
-            let mut c = match std::mem::replace(self, DenseFactor::Lu(DenseLu::new(0))) {
-                DenseFactor::Cholesky(c) => c,
-                DenseFactor::Lu(_) => DenseCholesky::new(n),
-            };
-            c.matrix_mut().copy_from_slice(m);
-            if c.factor().is_ok() {
-                *self = DenseFactor::Cholesky(c);
+            self.cholesky.matrix_mut().copy_from_slice(m);
+            if self.cholesky.factor().is_ok() {
+                self.use_cholesky = true;
                 return Ok(());
             }
         }
-        let mut lu = match std::mem::replace(self, DenseFactor::Lu(DenseLu::new(0))) {
-            DenseFactor::Lu(lu) if lu.n == n => lu,
-            _ => DenseLu::new(n),
-        };
-        lu.matrix_mut().copy_from_slice(m);
-        let r = lu.factor();
-        *self = DenseFactor::Lu(lu);
+        self.use_cholesky = false;
+        self.lu.matrix_mut().copy_from_slice(m);
+        self.lu.factor()
+    }
+
+    /// Factor the matrix that `fill` writes (row-major n x n, every entry) into storage held
+    /// here, so that a Newton iteration's refactoring allocates nothing.
+    pub fn factor_with(&mut self, fill: impl FnOnce(&mut [T])) -> Result<(), Singular> {
+        let mut m = std::mem::take(&mut self.scratch);
+        fill(&mut m);
+        let r = self.factor_from(&m);
+        self.scratch = m;
         r
     }
 
     pub fn solve(&self, b: &mut [T]) {
-        match self {
-            DenseFactor::Lu(f) => f.solve(b),
-            DenseFactor::Cholesky(f) => f.solve(b),
+        if self.use_cholesky {
+            self.cholesky.solve(b)
+        } else {
+            self.lu.solve(b)
         }
     }
 
     pub fn is_cholesky(&self) -> bool {
-        matches!(self, DenseFactor::Cholesky(_))
+        self.use_cholesky
     }
 
     pub fn n(&self) -> usize {
-        match self {
-            DenseFactor::Lu(f) => f.n,
-            DenseFactor::Cholesky(f) => f.n,
-        }
+        self.n
     }
 }
 

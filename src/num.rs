@@ -1,0 +1,77 @@
+//! How numbers are written in headers and messages: as the shortest decimal that reads back
+//! to the same `f64`, in exponent form when plain digits would be long (`1e300`, not 301
+//! digits; `1e-320`, not 320 zeros).
+
+use std::fmt;
+
+/// A number as headers and messages write it; see the module documentation.
+#[derive(Clone, Copy, Debug)]
+pub struct Num(pub f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let x = self.0;
+        let a = x.abs();
+        if x == 0.0 || !x.is_finite() || (1e-4..1e16).contains(&a) {
+            write!(f, "{x}")
+        } else {
+            write!(f, "{x:e}")
+        }
+    }
+}
+
+/// A complex number as `re+imi` with both parts written as [`Num`] writes them.
+pub fn complex(z: nalgebra::Complex<f64>) -> String {
+    if z.im == 0.0 {
+        Num(z.re).to_string()
+    } else if z.im < 0.0 {
+        format!("{}-{}i", Num(z.re), Num(-z.im))
+    } else {
+        format!("{}+{}i", Num(z.re), Num(z.im))
+    }
+}
+
+/// `text` with a long plain decimal (what `f64`'s `Display` writes for 1e300) rewritten as
+/// [`Num`] writes it; any other text unchanged.
+pub fn shorten(text: String) -> String {
+    if text.len() > 17
+        && let Ok(x) = text.parse::<f64>()
+        && text
+            .bytes()
+            .all(|b| b.is_ascii_digit() || b == b'.' || b == b'-')
+    {
+        return Num(x).to_string();
+    }
+    text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_numbers_take_exponent_form_and_read_back_exactly() {
+        for x in [
+            1e300,
+            -1e300,
+            1e-320,
+            5e-324,
+            1e16,
+            1.5e-5,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+        ] {
+            let s = Num(x).to_string();
+            assert!(s.len() <= 24, "{s}");
+            assert_eq!(s.parse::<f64>().unwrap(), x);
+        }
+        assert_eq!(Num(0.25).to_string(), "0.25");
+        assert_eq!(Num(1e300).to_string(), "1e300");
+        assert_eq!(Num(-2.0).to_string(), "-2");
+        assert_eq!(Num(f64::NAN).to_string(), "NaN");
+        assert_eq!(shorten(format!("{}", 1e300)), "1e300");
+        assert_eq!(shorten(format!("{}", 1e-300)), "1e-300");
+        assert_eq!(shorten("0.001:0.3".into()), "0.001:0.3");
+        assert_eq!(shorten("xnotesx".into()), "xnotesx");
+    }
+}
