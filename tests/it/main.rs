@@ -6,8 +6,10 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 mod alloc;
+mod bad_inputs;
 mod cli;
 mod convergence;
+mod fuzz;
 mod hard;
 mod limits;
 mod modes;
