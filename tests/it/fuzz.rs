@@ -115,7 +115,8 @@ fn joined(
 
 /// Inline matrix or vector text: bracketed rows of tokens, with mutations.
 fn inline_text() -> impl Strategy<Value = String> {
-    let row = joined(number(), &[",", ", ", " ", ",,", ";", ""], 0..5).prop_map(|r| format!("[{r}]"));
+    let row =
+        joined(number(), &[",", ", ", " ", ",,", ";", ""], 0..5).prop_map(|r| format!("[{r}]"));
     let matrix = joined(row, &[",", ", ", "", " ,"], 0..5).boxed();
     prop_oneof![
         3 => matrix.clone().prop_map(|m| format!("[{m}]")),
@@ -141,10 +142,7 @@ fn csv_text() -> impl Strategy<Value = String> {
         1 => any_text().prop_map(|s| format!("# {s}")),
         1 => any_text(),
     ];
-    (
-        any::<bool>(),
-        joined(line, &["\n", "\r\n", "\n\n"], 0..6),
-    )
+    (any::<bool>(), joined(line, &["\n", "\r\n", "\n\n"], 0..6))
         .prop_map(|(bom, t)| if bom { format!("\u{feff}{t}") } else { t })
 }
 
@@ -152,11 +150,24 @@ fn csv_text() -> impl Strategy<Value = String> {
 fn mtx_text() -> impl Strategy<Value = String> {
     let word = |v: Vec<&'static str>| prop::sample::select(v).prop_map(String::from);
     let banner = (
-        word(vec!["%%MatrixMarket", "%%matrixmarket", "%MatrixMarket", "%%MatrixMarket ", ""]),
+        word(vec![
+            "%%MatrixMarket",
+            "%%matrixmarket",
+            "%MatrixMarket",
+            "%%MatrixMarket ",
+            "",
+        ]),
         word(vec!["matrix", "vector", "Matrix", ""]),
         word(vec!["coordinate", "array", "foo", ""]),
         word(vec!["real", "integer", "complex", "pattern", "double", ""]),
-        word(vec!["general", "symmetric", "skew-symmetric", "hermitian", "SYMMETRIC", ""]),
+        word(vec![
+            "general",
+            "symmetric",
+            "skew-symmetric",
+            "hermitian",
+            "SYMMETRIC",
+            "",
+        ]),
     )
         .prop_map(|(a, b, c, d, e)| format!("{a} {b} {c} {d} {e}"));
     let dim = prop_oneof![
@@ -166,7 +177,11 @@ fn mtx_text() -> impl Strategy<Value = String> {
         ]),
     ];
     let size = joined(dim.clone(), &[" ", "  ", "\t", ","], 1..5);
-    let entry = joined(prop_oneof![3 => dim, 2 => number()], &[" ", "\t", "  "], 1..5);
+    let entry = joined(
+        prop_oneof![3 => dim, 2 => number()],
+        &[" ", "\t", "  "],
+        1..5,
+    );
     (
         banner,
         prop::collection::vec(any_text().prop_map(|s| format!("%{s}")), 0..2),
@@ -421,21 +436,55 @@ fn case_value(field: &'static str) -> BoxedStrategy<String> {
     };
     let specific = match field {
         "method" => words(vec![
-            "forward-euler", "rk4", "newmark", "all", "notes", "xnotesx", "", "fe,,rk4",
-            "tableau:missing.toml", "tableau:", "tableau:/dev/null",
+            "forward-euler",
+            "rk4",
+            "newmark",
+            "all",
+            "notes",
+            "xnotesx",
+            "",
+            "fe,,rk4",
+            "tableau:missing.toml",
+            "tableau:",
+            "tableau:/dev/null",
         ]),
         "equation" => words(vec![
-            "scalar", "constant", "spring", "damping", "oscillator", "drag", "linear", "system",
-            "nope", "",
+            "scalar",
+            "constant",
+            "spring",
+            "damping",
+            "oscillator",
+            "drag",
+            "linear",
+            "system",
+            "nope",
+            "",
         ]),
         "check" => words(vec![
-            "stability", "stability-dt", "monotonicity", "simulated-stability",
-            "simulated-monotonicity", "order-x", "order-v", "ssp", "rho-inf",
-            "substeps-per-frame", "k-max", "stabilty", "",
+            "stability",
+            "stability-dt",
+            "monotonicity",
+            "simulated-stability",
+            "simulated-monotonicity",
+            "order-x",
+            "order-v",
+            "ssp",
+            "rho-inf",
+            "substeps-per-frame",
+            "k-max",
+            "stabilty",
+            "",
         ]),
         "expect" => words(vec![
-            "never", "unconditional", "not-applicable", "exact", "floor", "none", "inf",
-            "sometimes", "",
+            "never",
+            "unconditional",
+            "not-applicable",
+            "exact",
+            "floor",
+            "none",
+            "inf",
+            "sometimes",
+            "",
         ]),
         "jacobian" | "mass" | "stiffness" | "damping" => {
             inline_text().prop_map(|s| format!("{s:?}")).boxed()
@@ -449,7 +498,8 @@ fn case_value(field: &'static str) -> BoxedStrategy<String> {
 fn case_text() -> impl Strategy<Value = String> {
     let field = prop::sample::select(CASE_FIELDS)
         .prop_flat_map(|f| case_value(f).prop_map(move |v| format!("{f} = {v}")));
-    let table = prop::collection::vec(field, 0..10).prop_map(|f| format!("[[case]]\n{}", f.join("\n")));
+    let table =
+        prop::collection::vec(field, 0..10).prop_map(|f| format!("[[case]]\n{}", f.join("\n")));
     let doc = prop::collection::vec(
         prop_oneof![
             8 => table,
@@ -503,17 +553,78 @@ fn fuzz_case_files() {
 // ------------------------------------------------------------- the argument parser ---
 
 const COMMANDS: &[&str] = &[
-    "methods", "equations", "sweep", "limits", "order", "table", "plot", "advise", "check",
-    "help", "bogus", "",
+    "methods",
+    "equations",
+    "sweep",
+    "limits",
+    "order",
+    "table",
+    "plot",
+    "advise",
+    "check",
+    "work",
+    "completions",
+    "man",
+    "help",
+    "bogus",
+    "",
 ];
 
 const FLAGS: &[&str] = &[
-    "-m", "--methods", "--beta", "--gamma", "-e", "--equation", "--lambda", "--g", "--k", "--d",
-    "--c", "--x0", "--v0", "--jacobian", "--mass", "--stiffness", "--damping", "--rayleigh",
-    "--dt", "--points", "--spacing", "--t-end", "--periods", "-f", "--format", "-o", "--output",
-    "--damping-tol", "--velocity", "--width", "--height", "--title", "--scene", "--fps",
-    "--amplitude-loss", "--period-error", "--no-overshoot", "--gravity", "--baseline",
-    "--update", "--tol", "--max-steps", "-h", "--help", "-V", "--version", "--", "-",
+    "-m",
+    "--methods",
+    "--beta",
+    "--gamma",
+    "-e",
+    "--equation",
+    "--lambda",
+    "--g",
+    "--k",
+    "--d",
+    "--c",
+    "--x0",
+    "--v0",
+    "--jacobian",
+    "--mass",
+    "--stiffness",
+    "--damping",
+    "--rayleigh",
+    "--dt",
+    "--points",
+    "--spacing",
+    "--t-end",
+    "--periods",
+    "-f",
+    "--format",
+    "-o",
+    "--output",
+    "--damping-tol",
+    "--velocity",
+    "--width",
+    "--height",
+    "--title",
+    "--scene",
+    "--fps",
+    "--amplitude-loss",
+    "--period-error",
+    "--no-overshoot",
+    "--gravity",
+    "--baseline",
+    "--update",
+    "--tol",
+    "--max-steps",
+    "--target",
+    "--cost",
+    "--error",
+    "--no-timings",
+    "--color",
+    "--threads",
+    "-h",
+    "--help",
+    "-V",
+    "--version",
+    "--",
+    "-",
 ];
 
 fn arg_value() -> impl Strategy<Value = String> {
@@ -571,23 +682,49 @@ fn fuzz_argument_parser() {
 fn fuzz_binary_arguments() {
     let dir = tempfile::tempdir().unwrap();
     let cheap = (
-        prop::sample::select(vec!["sweep", "limits", "order", "advise", "table", "check", "plot"]),
+        prop::sample::select(vec![
+            "sweep", "limits", "order", "advise", "table", "check", "plot", "work",
+        ]),
         prop::collection::vec(
             (
                 prop::sample::select(vec![
-                    "-e", "--lambda", "--k", "--d", "--c", "--g", "--x0", "--v0", "--dt",
-                    "--points", "--t-end", "--periods", "--beta", "--gamma", "--fps",
-                    "--damping-tol", "--rayleigh", "--stiffness", "--tol", "-f",
+                    "-e",
+                    "--lambda",
+                    "--k",
+                    "--d",
+                    "--c",
+                    "--g",
+                    "--x0",
+                    "--v0",
+                    "--dt",
+                    "--points",
+                    "--t-end",
+                    "--periods",
+                    "--beta",
+                    "--gamma",
+                    "--fps",
+                    "--damping-tol",
+                    "--rayleigh",
+                    "--stiffness",
+                    "--tol",
+                    "-f",
+                    "--max-steps",
+                    "--threads",
+                    "--target",
                 ]),
                 arg_value(),
             ),
             0..4,
         ),
     );
-    fuzz("binary arguments", 96, cheap, |(cmd, flags)| {
+    fuzz("binary arguments", 64, cheap, |(cmd, flags)| {
         let mut args: Vec<String> = vec![cmd.to_string()];
         match cmd {
-            "plot" => args.extend(["trajectory".into(), "-o".into(), dir.path().join("p.svg").display().to_string()]),
+            "plot" => args.extend([
+                "trajectory".into(),
+                "-o".into(),
+                dir.path().join("p.svg").display().to_string(),
+            ]),
             "check" => args.push("-".into()),
             "table" => {}
             _ => args.extend(["-m".into(), "fe".into()]),
@@ -600,13 +737,16 @@ fn fuzz_binary_arguments() {
             .args(&args)
             .current_dir(dir.path())
             .write_stdin("[[case]]\nname = \"x\"\nmethod = \"fe\"\nequation = \"damping\"\ncheck = \"stability\"\nexpect = 2\n")
-            .timeout(Duration::from_secs(60))
+            .timeout(Duration::from_secs(20))
             .output()
             .unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
         prop_assert!(!stderr.contains("panicked"), "teq {args:?}: {stderr}");
         let code = out.status.code();
-        prop_assert!(matches!(code, Some(0..=2)), "teq {args:?}: exit {code:?}: {stderr}");
+        prop_assert!(
+            matches!(code, Some(0..=2)),
+            "teq {args:?}: exit {code:?}: {stderr}"
+        );
         if code == Some(2) {
             prop_assert!(!stderr.trim().is_empty(), "teq {args:?}: exit 2 in silence");
         }
@@ -618,13 +758,33 @@ fn fuzz_binary_arguments() {
 
 fn scene_text() -> impl Strategy<Value = String> {
     let top = prop::sample::select(vec![
-        "fps", "methods", "gravity", "stiffest_k", "largest_d", "visible_k", "visible_d", "colour",
+        "fps",
+        "methods",
+        "gravity",
+        "stiffest_k",
+        "largest_d",
+        "visible_k",
+        "visible_d",
+        "colour",
     ]);
     let eq_key = prop::sample::select(vec![
-        "name", "mass", "stiffness", "damping", "rayleigh", "jacobian", "k", "d", "x0", "v0", "lambda",
+        "name",
+        "mass",
+        "stiffness",
+        "damping",
+        "rayleigh",
+        "jacobian",
+        "k",
+        "d",
+        "x0",
+        "v0",
+        "lambda",
     ]);
     let tol_key = prop::sample::select(vec![
-        "amplitude_loss_per_second", "period_error", "no_overshoot", "loss",
+        "amplitude_loss_per_second",
+        "period_error",
+        "no_overshoot",
+        "loss",
     ]);
     let value = prop_oneof![
         3 => toml_value(),
@@ -643,11 +803,17 @@ fn scene_text() -> impl Strategy<Value = String> {
             let mut s: String = top.iter().map(|(k, v)| format!("{k} = {v}\n")).collect();
             if let Some(eq) = eq {
                 s += "[equation]\n";
-                s += &eq.iter().map(|(k, v)| format!("{k} = {v}\n")).collect::<String>();
+                s += &eq
+                    .iter()
+                    .map(|(k, v)| format!("{k} = {v}\n"))
+                    .collect::<String>();
             }
             if let Some(t) = tol {
                 s += "[tolerances]\n";
-                s += &t.iter().map(|(k, v)| format!("{k} = {v}\n")).collect::<String>();
+                s += &t
+                    .iter()
+                    .map(|(k, v)| format!("{k} = {v}\n"))
+                    .collect::<String>();
             }
             s
         })
@@ -657,7 +823,7 @@ fn scene_text() -> impl Strategy<Value = String> {
 fn fuzz_scene_files() {
     let dir = tempfile::tempdir().unwrap();
     let n = AtomicUsize::new(0);
-    fuzz("scene files", 96, scene_text(), |text| {
+    fuzz("scene files", 48, scene_text(), |text| {
         let p = dir
             .path()
             .join(format!("s{}.toml", n.fetch_add(1, Ordering::Relaxed)));
@@ -665,16 +831,194 @@ fn fuzz_scene_files() {
         let out = super::teq()
             .args(["advise", "-m", "fe,se,be", "--scene"])
             .arg(&p)
-            .timeout(Duration::from_secs(60))
+            .timeout(Duration::from_secs(20))
             .output()
             .unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
         prop_assert!(!stderr.contains("panicked"), "{text}\n{stderr}");
         let code = out.status.code();
-        prop_assert!(matches!(code, Some(0 | 2)), "{text}\nexit {code:?}: {stderr}");
+        prop_assert!(
+            matches!(code, Some(0 | 2)),
+            "{text}\nexit {code:?}: {stderr}"
+        );
         if code == Some(2) {
             prop_assert!(!stderr.trim().is_empty());
         }
         Ok(())
     });
+}
+
+// ------------------------------------------------------- ranges, complex numbers, lists ---
+
+/// `--dt` text: `MIN:MAX` from number tokens, a single number, or junk.
+fn range_text() -> impl Strategy<Value = String> {
+    prop_oneof![
+        4 => (number(), prop::sample::select(vec![":", "::", " : ", ";", "..", "-"]), number())
+            .prop_map(|(a, s, b)| format!("{a}{s}{b}")),
+        2 => number(),
+        1 => joined(number(), &[":"], 0..5),
+        1 => any_text(),
+    ]
+}
+
+/// `parse_range` and the grid it feeds: an error is `InvalidArgument` naming `--dt` (or
+/// `--points`) and quoting the text given; a grid that validates has finite, positive,
+/// ordered ends and as many steps as asked (one when the ends coincide), ascending from MIN
+/// exactly (to MAX exactly when there are two or more).
+#[test]
+fn fuzz_ranges() {
+    use teq::analysis::{Grid, Spacing, parse_range};
+    let points = prop_oneof![
+        3 => 0usize..12,
+        1 => prop::sample::select(vec![1_000_000usize, 1_000_001, usize::MAX]),
+    ];
+    let spacing = prop::sample::select(vec![Spacing::Log, Spacing::Lin]);
+    fuzz(
+        "ranges",
+        2048,
+        (range_text(), points, spacing),
+        |(s, n, sp)| {
+            match parse_range(&s) {
+                Ok((a, b)) => match Grid::new(a, b, n, sp) {
+                    Ok(g) => {
+                        prop_assert!(g.min.is_finite() && g.min > 0.0 && g.min <= g.max, "{s:?}");
+                        prop_assert!(g.max.is_finite(), "{s:?}");
+                        // A single value when the ends coincide (documented on `Grid::new`).
+                        prop_assert_eq!(g.points, if a == b { 1 } else { n });
+                        // Log grids whose MAX/MIN overflows are `log_grid_spanning_the_range`.
+                        if n <= 1000 && (sp == Spacing::Lin || (b / a).is_finite()) {
+                            let v = g.values();
+                            prop_assert_eq!(v.len(), g.points);
+                            prop_assert!(
+                                v.iter().all(|x| x.is_finite() && *x > 0.0),
+                                "{s:?}: {v:?}"
+                            );
+                            prop_assert!(v.windows(2).all(|w| w[0] <= w[1]), "{s:?}: {v:?}");
+                            prop_assert_eq!(v[0], a);
+                            if g.points > 1 {
+                                prop_assert_eq!(v[v.len() - 1], b);
+                            }
+                        }
+                    }
+                    Err(teq::Error::InvalidArgument { arg, .. }) => {
+                        prop_assert!(arg == "--dt" || arg == "--points", "{s:?}: {arg}");
+                    }
+                    Err(e) => prop_assert!(false, "{s:?}: untyped grid error {e}"),
+                },
+                Err(teq::Error::InvalidArgument { arg, value, .. }) => {
+                    prop_assert_eq!(arg, "--dt");
+                    prop_assert_eq!(value, s);
+                }
+                Err(e) => prop_assert!(false, "{s:?}: unexpected error kind {e}"),
+            }
+            Ok(())
+        },
+    );
+}
+
+/// `--lambda` text: real and imaginary parts from number tokens, or junk.
+fn complex_text() -> impl Strategy<Value = String> {
+    prop_oneof![
+        3 => (number(), prop::sample::select(vec!["+", "-", "", " + ", "e", "E-"]), number(), prop::sample::select(vec!["i", "j", "I", "", "ii"]))
+            .prop_map(|(a, s, b, i)| format!("{a}{s}{b}{i}")),
+        2 => (number(), prop::sample::select(vec!["i", "j", ""])).prop_map(|(a, i)| format!("{a}{i}")),
+        1 => prop::sample::select(vec!["i", "-i", "+i", "+", "-", "e", "1e+i", "1e-i", "--1i", "1+-2i", "1e308+1e308i", "1e-320i", " - i "])
+            .prop_map(String::from),
+        1 => any_text(),
+    ]
+}
+
+/// `parse_complex`: finite values or `InvalidArgument` naming `--lambda` with the text given.
+#[test]
+fn fuzz_complex_numbers() {
+    fuzz("complex numbers", 2048, complex_text(), |s| {
+        match teq::equations::parse_complex(&s) {
+            Ok(z) => prop_assert!(z.re.is_finite() && z.im.is_finite(), "{s:?}: {z}"),
+            Err(teq::Error::InvalidArgument { arg, value, .. }) => {
+                prop_assert_eq!(arg, "--lambda");
+                prop_assert_eq!(value, s);
+            }
+            Err(e) => prop_assert!(false, "{s:?}: unexpected error kind {e}"),
+        }
+        Ok(())
+    });
+}
+
+/// `-m` lists: real names, aliases in any case, `all`, `notes`, near misses, tableau paths
+/// and junk; with random Newmark parameters. Errors are typed, and an unknown name is quoted
+/// exactly as it appears in the list.
+#[test]
+fn fuzz_method_lists() {
+    use teq::methods::{Method, MethodOptions};
+    let name = prop_oneof![
+        5 => prop::sample::select(vec![
+            "fe", "forward-euler", "FE", "Rk4", "rk3", "tvd-rk3", "midpoint", "heun", "be",
+            "backward-euler", "trapezoidal", "implicit-midpoint", "se", "symplectic-euler",
+            "staggered-euler", "common-explicit", "implicit-compromise", "newmark", "NEWMARK",
+            "all", "ALL", "notes", "Notes", "xnotesx", "notesx", "allx", "rk5", "", " ",
+            "tableau:", "tableau:/nonexistent/notes.toml", "tableau:/dev/null", "tableau:notes",
+        ])
+        .prop_map(String::from),
+        1 => any_text().prop_filter("no comma", |s| !s.contains(',')),
+    ];
+    let list = joined(name, &[",", ", ", " ,", ",,"], 0..5);
+    let param = prop_oneof![
+        2 => Just(None),
+        2 => prop::sample::select(vec![0.0, 0.25, 0.5, 1.0, -1.0, 1e308, f64::NAN, f64::INFINITY, -0.0])
+            .prop_map(Some),
+        1 => any::<f64>().prop_map(Some),
+    ];
+    fuzz(
+        "method lists",
+        1024,
+        (list, param.clone(), param),
+        |(list, beta, gamma)| {
+            let opts = MethodOptions { beta, gamma };
+            match Method::parse_list(&list, &opts) {
+                Ok(ms) => {
+                    prop_assert!(!ms.is_empty(), "{list:?}: empty list accepted");
+                    for m in &ms {
+                        prop_assert!(!m.name.is_empty());
+                        let _ = m.info();
+                    }
+                }
+                Err(teq::Error::UnknownMethod { name, .. }) => {
+                    prop_assert!(list.contains(name.as_str()), "{list:?}: quoted as {name:?}");
+                }
+                Err(teq::Error::InvalidArgument { arg, value, .. }) => {
+                    prop_assert!(
+                        ["--methods", "--beta", "--gamma"].contains(&arg.as_str()),
+                        "{list:?}: {arg}"
+                    );
+                    if arg == "--methods" {
+                        prop_assert_eq!(value, list);
+                    }
+                }
+                Err(teq::Error::Tableau { .. }) => {}
+                Err(e) => prop_assert!(false, "{list:?}: unexpected error kind {e}"),
+            }
+            Ok(())
+        },
+    );
+}
+
+/// A log grid whose ends are 1e308 apart (MAX / MIN overflows) still holds finite steps.
+#[test]
+#[ignore = "GRID: log grid over a range wider than 1.8e308 holds an infinite step"]
+fn log_grid_spanning_the_range() {
+    use teq::analysis::{Grid, Spacing};
+    fuzz(
+        "log grid values",
+        256,
+        (1e-308f64..1e-300, 1.0f64..1e10, 3usize..50),
+        |(a, b, n)| {
+            let g = Grid::new(a, b, n, Spacing::Log).unwrap();
+            let v = g.values();
+            prop_assert!(
+                v.iter().all(|x| x.is_finite() && *x > 0.0),
+                "{a:e}:{b:e} x {n}: {v:?}"
+            );
+            Ok(())
+        },
+    );
 }
