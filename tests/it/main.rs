@@ -6,10 +6,12 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 mod alloc;
+mod bad_inputs;
 mod cli;
 mod conventions;
 mod convergence;
 mod doc_examples;
+mod fuzz;
 mod hard;
 mod limits;
 mod modes;
