@@ -295,3 +295,74 @@ fn marks(m: &Method, plane: Plane) -> Result<Vec<(String, f64)>> {
     }
     Ok(out)
 }
+
+/// Rays from the origin that [`region_extent`] follows: every 3 degrees.
+const EXTENT_RAY_DEGREES: f64 = 3.0;
+/// Radii probed along a ray per decade, from [`EXTENT_R0`], before bisecting a change.
+const EXTENT_PER_DECADE: usize = 12;
+const EXTENT_R0: f64 = 1e-2;
+
+/// A place where a region map changes along a ray from the origin.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Change {
+    pub x: f64,
+    pub y: f64,
+    /// One side is unstable (else the change is between oscillating and monotone).
+    pub stability: bool,
+}
+
+/// Where the region map of each method changes (between unstable, oscillating and monotone)
+/// along rays from the origin out to `r_max`: one list of changes per method, empty for a
+/// region without a scale (the trapezoidal rule's half-plane). The rays cover the whole complex
+/// plane, or the quadrant `dt sqrt(K), dt D >= 0`, every 3 degrees (the axes among them); each
+/// change is bisected to 0.1 %. A window holding the points shows every boundary the rays meet.
+pub fn region_extent(methods: &[Method], plane: Plane, r_max: f64) -> Result<Vec<Vec<Change>>> {
+    let sweep = match plane {
+        Plane::Complex => 360.0,
+        Plane::SecondOrder => 90.0,
+    };
+    let rays = (sweep / EXTENT_RAY_DEGREES).round() as usize;
+    let dirs: Vec<(f64, f64)> = (0..rays + usize::from(plane == Plane::SecondOrder))
+        .map(|k| {
+            let a = (k as f64 * EXTENT_RAY_DEGREES).to_radians();
+            // Exact zeros on the axes, where the limits are.
+            let snap = |v: f64| if v.abs() < 1e-12 { 0.0 } else { v };
+            (snap(a.cos()), snap(a.sin()))
+        })
+        .collect();
+    let ratio = 10f64.powf(1.0 / EXTENT_PER_DECADE as f64);
+    let steps = ((r_max / EXTENT_R0).log10() * EXTENT_PER_DECADE as f64).ceil() as i32;
+    methods
+        .iter()
+        .map(|m| {
+            let found = dirs
+                .par_iter()
+                .map(|&(c, s)| {
+                    crate::cancel::check()?;
+                    let at = |r: f64| classify(m, plane, r * c, r * s);
+                    let mut out = vec![];
+                    let (mut r_prev, mut prev) = (EXTENT_R0, at(EXTENT_R0)?);
+                    for k in 1..=steps {
+                        let r = EXTENT_R0 * ratio.powi(k);
+                        let cell = at(r)?;
+                        if cell != prev {
+                            let (mut lo, mut hi) = (r_prev, r);
+                            while hi - lo > 1e-3 * lo {
+                                let mid = 0.5 * (lo + hi);
+                                if at(mid)? == prev { lo = mid } else { hi = mid }
+                            }
+                            out.push(Change {
+                                x: hi * c,
+                                y: hi * s,
+                                stability: (prev == Cell::Unstable) != (cell == Cell::Unstable),
+                            });
+                        }
+                        (r_prev, prev) = (r, cell);
+                    }
+                    Ok(out)
+                })
+                .collect::<Result<Vec<_>>>()?;
+            Ok(found.into_iter().flatten().collect())
+        })
+        .collect()
+}

@@ -1,4 +1,8 @@
 //! `teq plot KIND`.
+//!
+//! The arguments become a validated plan before any numerics run: inputs that the kind does
+//! not use are refused (not silently drawn on the same figure), and the work a figure asks for
+//! is estimated and refused above a budget, so that no input makes a plot run for hours.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -7,22 +11,49 @@ use clap::{Args, ValueEnum};
 
 use super::{EquationArgs, MethodArgs, TimeArgs};
 use crate::Error;
-use crate::analysis::figures::{Plane, amplification, regions, trajectories};
+use crate::analysis::figures::{Plane, amplification, region_extent, regions, trajectories};
 use crate::analysis::order::{order, step_counts};
 use crate::analysis::parse_range;
-use crate::report::plot::{Figure, PlotOptions, plot};
+use crate::report::plot::{
+    Figure, MAX_DECADES, PlotOptions, Window, check_size, fit_window, panel_aspect, plot,
+};
 
-#[derive(Debug, Clone, Copy, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Kind {
     /// x(t) (and v(t) with --velocity) of each method at --dt against the exact solution.
     Trajectory,
-    /// Error against dt on log-log axes, with reference slopes and fitted orders.
+    /// Error against dt on log-log axes, with slope triangles and fitted orders.
     Convergence,
     /// Spectral radius, damping ratio and period error against the scaled step.
     Amplification,
     /// Stability regions: the (dt sqrt(K), dt D) plane, or the complex plane with -e scalar.
     Region,
 }
+
+impl Kind {
+    fn name(self) -> &'static str {
+        match self {
+            Kind::Trajectory => "trajectory",
+            Kind::Convergence => "convergence",
+            Kind::Amplification => "amplification",
+            Kind::Region => "region",
+        }
+    }
+}
+
+/// Most cells (`--points` squared, times the methods) a region figure classifies.
+pub const REGION_BUDGET: u64 = 5_000_000;
+/// Most points (`--points` times the methods) of an amplification figure.
+pub const AMPLIFICATION_BUDGET: u64 = 1_000_000;
+/// Most step sizes of a convergence figure.
+pub const CONVERGENCE_POINTS_MAX: usize = 1000;
+/// Most steps (summed over the runs, times the degrees of freedom) of a trajectory or
+/// convergence figure.
+pub const STEP_BUDGET: u64 = 1_000_000_000;
+/// Where region windows stop: scaled steps beyond say nothing a map can show.
+pub const WINDOW_MAX: f64 = 1e4;
+/// How far from the origin a fitted region window looks for the maps' boundaries.
+pub const EXTENT_MAX: f64 = 1e3;
 
 #[derive(Debug, Args)]
 pub struct PlotArgs {
@@ -34,24 +65,38 @@ pub struct PlotArgs {
     #[command(flatten)]
     pub equation: EquationArgs,
     /// trajectory: the step (default scaled 0.5); convergence: MIN:MAX (default scaled
-    /// 1e-3:0.3); amplification: the scaled range LO:HI (default 1e-2:1e2).
+    /// 1e-3:0.3); amplification: the scaled range LO:HI (default 1e-2:1e2). Ranges span at
+    /// most 24 decades; the runs of a trajectory or convergence figure at most 1e9 steps
+    /// (summed, times the degrees of freedom). Not for region maps (see --window).
     #[arg(long = "dt", allow_hyphen_values = true)]
     pub dt: Option<String>,
-    /// Points of the convergence or amplification curves; cells per side of a region map.
+    /// convergence: step sizes (default 14, at most 1000); amplification: points per curve
+    /// (default 300; points x methods at most 1,000,000); region: cells per side (default 160;
+    /// points^2 x methods at most 5,000,000). Not for trajectories.
     #[arg(long)]
     pub points: Option<usize>,
+    /// region: the part of the plane drawn, RE_MIN:RE_MAX,IM_MIN:IM_MAX of h lambda with -e
+    /// scalar (e.g. -6:1,-3.5:3.5), else X_MIN:X_MAX,Y_MIN:Y_MAX of (dt sqrt(K), dt D), each
+    /// from 0 (e.g. 0:4,0:4). Finite, MIN < MAX, within +-1e4 [default: fitted to the methods'
+    /// regions; the complex plane with equal scales].
+    #[arg(
+        long,
+        value_name = "X_MIN:X_MAX,Y_MIN:Y_MAX",
+        allow_hyphen_values = true
+    )]
+    pub window: Option<String>,
     #[command(flatten)]
     pub time: TimeArgs,
-    /// trajectory: also draw v(t).
+    /// trajectory: also draw v(t) (second-order equations).
     #[arg(long)]
     pub velocity: bool,
     /// Output file: FILE.png or FILE.svg.
     #[arg(short = 'o', long = "output", value_name = "FILE")]
     pub output: PathBuf,
-    /// Width in pixels.
+    /// Width in pixels (100 to 10000); text and lines scale with the figure.
     #[arg(long, default_value_t = 1600)]
     pub width: u32,
-    /// Height in pixels.
+    /// Height in pixels (100 to 10000).
     #[arg(long, default_value_t = 1000)]
     pub height: u32,
     /// Title (default: the equation and its parameters).
@@ -71,7 +116,167 @@ fn single(s: &str) -> crate::Result<f64> {
     Ok(a)
 }
 
+/// A log-axis range of `--dt`: valid, and at most [`MAX_DECADES`] wide.
+fn log_range(s: &str, what: &str) -> crate::Result<(f64, f64)> {
+    let (lo, hi) = parse_range(s)?;
+    crate::analysis::check_range(lo, hi)?;
+    let decades = (hi / lo).log10();
+    if decades > MAX_DECADES {
+        return Err(Error::invalid(
+            "--dt",
+            s,
+            format!(
+                "{what} spans at most {MAX_DECADES} decades (this one spans {decades:.0}), e.g. 1e-2:1e2"
+            ),
+        ));
+    }
+    Ok((lo, hi))
+}
+
+/// The plane of a region map: the complex plane for `-e scalar`, the (dt sqrt(K), dt D) plane
+/// for the linear second-order equations; anything else is refused.
+pub fn region_plane(equation: &str) -> crate::Result<Plane> {
+    match equation.to_ascii_lowercase().as_str() {
+        "scalar" => Ok(Plane::Complex),
+        "spring" | "damping" | "oscillator" => Ok(Plane::SecondOrder),
+        _ => Err(Error::invalid(
+            "--equation",
+            equation,
+            "a region map is of a linear test equation: scalar (the complex plane of h lambda) \
+             or spring, damping, oscillator (the (dt sqrt(K), dt D) plane)",
+        )),
+    }
+}
+
+/// Parse `--window`: `X_MIN:X_MAX,Y_MIN:Y_MAX`, finite, MIN < MAX, within [`WINDOW_MAX`]; from 0
+/// in the second-order plane.
+pub fn parse_window(s: &str, plane: Plane) -> crate::Result<Window> {
+    let syntax = match plane {
+        Plane::Complex => "RE_MIN:RE_MAX,IM_MIN:IM_MAX of h lambda, e.g. -6:1,-3.5:3.5",
+        Plane::SecondOrder => "X_MIN:X_MAX,Y_MIN:Y_MAX of (dt sqrt(K), dt D), e.g. 0:4,0:4",
+    };
+    let bad = |why: String| Error::invalid("--window", s, format!("{why}; expected {syntax}"));
+    let (a, b) = s
+        .split_once(',')
+        .ok_or_else(|| bad("two ranges separated by a comma".into()))?;
+    let range = |r: &str, axis: &str| -> crate::Result<(f64, f64)> {
+        let (lo, hi) = r
+            .split_once(':')
+            .ok_or_else(|| bad(format!("the {axis} range '{r}' is not MIN:MAX")))?;
+        let num = |v: &str| {
+            v.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| bad(format!("'{}' is not a finite number", v.trim())))
+        };
+        let (lo, hi) = (num(lo)?, num(hi)?);
+        if lo.abs() > WINDOW_MAX || hi.abs() > WINDOW_MAX {
+            return Err(bad(format!("the {axis} range lies within ±{WINDOW_MAX}")));
+        }
+        if hi - lo < 1e-6 * lo.abs().max(hi.abs()).max(1.0) {
+            return Err(bad(format!("the {axis} range needs MIN < MAX")));
+        }
+        if plane == Plane::SecondOrder && lo < 0.0 {
+            return Err(bad(format!(
+                "the {axis} range starts at 0 or above (dt sqrt(K) and dt D are not negative)"
+            )));
+        }
+        Ok((lo, hi))
+    };
+    Ok(Window {
+        x: range(a, "first")?,
+        y: range(b, "second")?,
+    })
+}
+
+/// Refuse the inputs a kind does not use: each named with its value and what the kind takes.
+fn refuse_ignored(a: &PlotArgs) -> crate::Result<()> {
+    let e = &a.equation;
+    let some = |v: Option<String>| v;
+    let params: Vec<(&str, Option<String>)> = vec![
+        ("--lambda", e.lambda.map(|l| l.to_string())),
+        ("--g", e.g.map(|v| v.to_string())),
+        ("--k", e.k.map(|v| v.to_string())),
+        ("--d", e.d.map(|v| v.to_string())),
+        ("--c", e.c.map(|v| v.to_string())),
+        ("--x0", some(e.x0.clone())),
+        ("--v0", some(e.v0.clone())),
+        ("--jacobian", some(e.jacobian.clone())),
+        ("--mass", some(e.mass.clone())),
+        ("--stiffness", some(e.stiffness.clone())),
+        ("--damping", some(e.damping.clone())),
+        ("--rayleigh", some(e.rayleigh.clone())),
+    ];
+    let time: Vec<(&str, Option<String>)> = vec![
+        ("--t-end", a.time.t_end.map(|v| v.to_string())),
+        ("--periods", a.time.periods.map(|v| v.to_string())),
+    ];
+    let velocity = ("--velocity", a.velocity.then(|| "true".to_string()));
+    let window = ("--window", a.window.clone());
+    let points = ("--points", a.points.map(|p| p.to_string()));
+    let dt = ("--dt", a.dt.clone());
+    let kind = a.kind.name();
+    let (refused, why): (Vec<(&str, Option<String>)>, String) = match a.kind {
+        Kind::Trajectory => (
+            vec![points, window],
+            "a trajectory takes --dt (one step), --t-end or --periods, --velocity and the \
+             equation's parameters"
+                .into(),
+        ),
+        Kind::Convergence => (
+            vec![velocity, window],
+            "a convergence figure takes --dt MIN:MAX, --points, --t-end or --periods and the \
+             equation's parameters"
+                .into(),
+        ),
+        Kind::Amplification => (
+            [vec![velocity, window], time]
+                .concat()
+                .into_iter()
+                .chain(
+                    params
+                        .into_iter()
+                        .filter(|(f, _)| *f == "--x0" || *f == "--v0"),
+                )
+                .collect(),
+            "an amplification figure is of the one-step map over scaled steps: it takes --dt \
+             LO:HI, --points and the equation's coefficients, not a start or an end"
+                .into(),
+        ),
+        Kind::Region => (
+            [vec![dt, velocity], time, params].concat(),
+            "a region map covers every step and every coefficient of its plane: it takes \
+             --points and --window"
+                .into(),
+        ),
+    };
+    for (flag, value) in refused {
+        if let Some(v) = value {
+            return Err(Error::invalid(
+                flag,
+                v,
+                format!("'teq plot {kind}' does not use {flag}; {why}"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn over_budget(flag: &str, value: impl ToString, what: String) -> Error {
+    Error::invalid(flag, value, what)
+}
+
 pub fn run(a: PlotArgs) -> anyhow::Result<ExitCode> {
+    check_size(a.width, a.height)?;
+    refuse_ignored(&a)?;
+    if let Some(0 | 1) = a.points {
+        return Err(Error::invalid("--points", a.points.unwrap_or(0), "at least 2").into());
+    }
+    let plane = match a.kind {
+        Kind::Region => Some(region_plane(&a.equation.equation)?),
+        _ => None,
+    };
     let equation = a.equation.resolve()?;
     let methods = a.methods.resolve(Some(&equation))?;
     let rate = equation.rate().unwrap_or(1.0);
@@ -79,10 +284,10 @@ pub fn run(a: PlotArgs) -> anyhow::Result<ExitCode> {
         width: a.width,
         height: a.height,
         title: a.title.clone(),
+        custom: methods.iter().map(|m| m.source.is_some()).collect(),
     };
-    if let Some(0 | 1) = a.points {
-        return Err(Error::invalid("--points", a.points.unwrap_or(0), "at least 2").into());
-    }
+    let n_methods = methods.len().max(1) as u64;
+    let dof = equation.dof().max(1) as u64;
     match a.kind {
         Kind::Trajectory => {
             let dt = match &a.dt {
@@ -90,6 +295,31 @@ pub fn run(a: PlotArgs) -> anyhow::Result<ExitCode> {
                 None => 0.5 / rate,
             };
             let t_end = a.time.resolve(&equation)?;
+            if a.velocity && equation.is_first_order() {
+                return Err(Error::invalid(
+                    "--velocity",
+                    "true",
+                    format!(
+                        "equation '{}' is first order: it has no velocity to draw",
+                        equation.name()
+                    ),
+                )
+                .into());
+            }
+            let steps = (t_end / dt).round().max(1.0);
+            let work = steps * (n_methods * dof) as f64;
+            if work.is_nan() || work > STEP_BUDGET as f64 {
+                return Err(over_budget(
+                    "--dt",
+                    a.dt.clone().unwrap_or_else(|| dt.to_string()),
+                    format!(
+                        "T / dt = {steps:.3e} steps x {n_methods} methods x {dof} degrees of freedom \
+                         = {work:.3e}, over the budget of {STEP_BUDGET:.0e}; raise --dt or lower \
+                         --t-end/--periods"
+                    ),
+                )
+                .into());
+            }
             let data = trajectories(&methods, &equation, dt, t_end)?;
             plot(
                 &Figure::Trajectory {
@@ -103,24 +333,41 @@ pub fn run(a: PlotArgs) -> anyhow::Result<ExitCode> {
         Kind::Convergence => {
             let t_end = a.time.resolve(&equation)?;
             let (min, max) = match &a.dt {
-                Some(s) => parse_range(s)?,
+                Some(s) => log_range(s, "a convergence figure's step range")?,
                 None => (1e-3 / rate, 0.3 / rate),
             };
-            crate::analysis::check_range(min, max)?;
-            let report = order(
-                &methods,
-                &equation,
-                t_end,
-                &step_counts(t_end, min, max, a.points.unwrap_or(14))?,
-            )?;
+            let points = a.points.unwrap_or(14);
+            if points > CONVERGENCE_POINTS_MAX {
+                return Err(Error::invalid(
+                    "--points",
+                    points,
+                    format!("at most {CONVERGENCE_POINTS_MAX} step sizes"),
+                )
+                .into());
+            }
+            let counts = step_counts(t_end, min, max, points)?;
+            let steps: f64 = counts.iter().map(|&n| n as f64).sum();
+            let work = steps * (n_methods * dof) as f64;
+            if work > STEP_BUDGET as f64 {
+                return Err(over_budget(
+                    "--dt",
+                    format!("{min}:{max}"),
+                    format!(
+                        "{steps:.3e} steps over the step sizes x {n_methods} methods x {dof} degrees \
+                         of freedom = {work:.3e}, over the budget of {STEP_BUDGET:.0e}; raise MIN, \
+                         lower --t-end/--periods or --points"
+                    ),
+                )
+                .into());
+            }
+            let report = order(&methods, &equation, t_end, &counts)?;
             plot(&Figure::Convergence(&report), &a.output, &opts)?;
         }
         Kind::Amplification => {
             let (lo, hi) = match &a.dt {
-                Some(s) => parse_range(s)?,
+                Some(s) => log_range(s, "an amplification figure's scaled range")?,
                 None => (1e-2, 1e2),
             };
-            crate::analysis::check_range(lo, hi)?;
             if equation.period().is_none() {
                 return Err(Error::invalid(
                     "--equation",
@@ -129,33 +376,111 @@ pub fn run(a: PlotArgs) -> anyhow::Result<ExitCode> {
                 )
                 .into());
             }
-            let data = amplification(&methods, &equation, lo, hi, a.points.unwrap_or(300))?;
+            let points = a.points.unwrap_or(300);
+            let work = points as u64 * n_methods;
+            if work > AMPLIFICATION_BUDGET {
+                return Err(over_budget(
+                    "--points",
+                    points,
+                    format!(
+                        "{points} points x {n_methods} methods = {work}, over the budget of \
+                         {AMPLIFICATION_BUDGET}; lower --points"
+                    ),
+                )
+                .into());
+            }
+            let data = amplification(&methods, &equation, lo, hi, points)?;
             plot(&Figure::Amplification(&data), &a.output, &opts)?;
         }
         Kind::Region => {
+            let plane = plane.expect("set for regions");
             let n = a.points.unwrap_or(160);
-            let data = if equation.is_first_order() {
+            let work = (n as u64)
+                .saturating_mul(n as u64)
+                .saturating_mul(n_methods);
+            if work > REGION_BUDGET {
+                return Err(over_budget(
+                    "--points",
+                    n,
+                    format!(
+                        "{n}^2 cells x {n_methods} methods = {work:.3e} one-step maps, over the budget \
+                         of {REGION_BUDGET:.0e}; lower --points (at most {} for {n_methods} methods)",
+                        ((REGION_BUDGET / n_methods) as f64).sqrt().floor(),
+                        work = work as f64,
+                        REGION_BUDGET = REGION_BUDGET as f64,
+                    ),
+                )
+                .into());
+            }
+            if plane == Plane::Complex {
                 for m in &methods {
                     m.check_applies("scalar", 0)?;
                 }
-                // Equal scales on both axes: widen the real range to the panels' aspect.
-                let cols = (methods.len() as f64).sqrt().ceil();
-                let rows = (methods.len() as f64 / cols).ceil();
-                let pw = 0.75 * a.width as f64 / cols - 100.0;
-                let ph = (a.height as f64 - 50.0) / rows - 110.0;
-                let half = 3.5 * (pw / ph).max(0.5);
-                regions(
-                    &methods,
-                    Plane::Complex,
-                    (-1.75 - half, -1.75 + half),
-                    (-3.5, 3.5),
-                    n,
-                )?
-            } else {
-                regions(&methods, Plane::SecondOrder, (0.0, 4.0), (0.0, 4.0), n)?
+            }
+            let window = match &a.window {
+                Some(s) => parse_window(s, plane)?,
+                None => {
+                    let features = region_extent(&methods, plane, EXTENT_MAX)?;
+                    fit_window(
+                        plane,
+                        &features,
+                        panel_aspect(a.width, a.height, methods.len()),
+                    )
+                }
             };
+            let data = regions(&methods, plane, window.x, window.y, n)?;
             plot(&Figure::Region(&data), &a.output, &opts)?;
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn windows_parse_and_say_what_is_wrong() {
+        assert_eq!(
+            parse_window("-6:1,-3.5:3.5", Plane::Complex).unwrap(),
+            Window {
+                x: (-6.0, 1.0),
+                y: (-3.5, 3.5)
+            }
+        );
+        assert_eq!(
+            parse_window(" 0 : 4 , 0:2.5", Plane::SecondOrder).unwrap(),
+            Window {
+                x: (0.0, 4.0),
+                y: (0.0, 2.5)
+            }
+        );
+        for (s, plane, says) in [
+            ("-6:1", Plane::Complex, "two ranges"),
+            ("-6:1,3", Plane::Complex, "not MIN:MAX"),
+            ("1:-6,0:1", Plane::Complex, "MIN < MAX"),
+            ("0:nan,0:1", Plane::Complex, "not a finite number"),
+            ("0:inf,0:1", Plane::Complex, "not a finite number"),
+            ("x:1,0:1", Plane::Complex, "'x' is not a finite number"),
+            ("0:1e9,0:1", Plane::Complex, "within"),
+            ("-1:4,0:4", Plane::SecondOrder, "starts at 0"),
+        ] {
+            let e = parse_window(s, plane).unwrap_err().to_string();
+            assert!(
+                e.contains("--window") && e.contains(s) && e.contains(says),
+                "{s}: {e}"
+            );
+            assert!(e.contains("e.g."), "{e}");
+        }
+    }
+
+    #[test]
+    fn region_maps_are_of_linear_test_equations() {
+        assert_eq!(region_plane("scalar").unwrap(), Plane::Complex);
+        assert_eq!(region_plane("Spring").unwrap(), Plane::SecondOrder);
+        for e in ["drag", "constant", "system", "linear"] {
+            let msg = region_plane(e).unwrap_err().to_string();
+            assert!(msg.contains("--equation") && msg.contains(e), "{msg}");
+        }
+    }
 }
