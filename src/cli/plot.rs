@@ -11,11 +11,14 @@ use clap::{Args, ValueEnum};
 
 use super::{EquationArgs, MethodArgs, TimeArgs};
 use crate::Error;
+use crate::analysis::budget::Budget;
 use crate::analysis::figures::{Plane, amplification, region_extent, regions, trajectories};
 use crate::analysis::order::{order, step_counts};
-use crate::analysis::parse_range;
+use crate::analysis::work::{CostMeasure, ErrorMeasure, WorkOptions, work};
+use crate::analysis::{Grid, Spacing, parse_range};
 use crate::report::plot::{
-    Figure, MAX_DECADES, PlotOptions, Window, check_size, fit_window, panel_aspect, plot,
+    Figure, MAX_DECADES, PlotOptions, Window, check_size, fit_window, open, panel_aspect,
+    write_figure,
 };
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -28,6 +31,9 @@ pub enum Kind {
     Amplification,
     /// Stability regions: the (dt sqrt(K), dt D) plane, or the complex plane with -e scalar.
     Region,
+    /// Work-precision: error against wall time and against force evaluations (`teq work`),
+    /// log-log, one curve per method, the Pareto front ringed.
+    Work,
 }
 
 impl Kind {
@@ -37,6 +43,7 @@ impl Kind {
             Kind::Convergence => "convergence",
             Kind::Amplification => "amplification",
             Kind::Region => "region",
+            Kind::Work => "work",
         }
     }
 }
@@ -65,14 +72,16 @@ pub struct PlotArgs {
     #[command(flatten)]
     pub equation: EquationArgs,
     /// trajectory: the step (default scaled 0.5); convergence: MIN:MAX (default scaled
-    /// 1e-3:0.3); amplification: the scaled range LO:HI (default 1e-2:1e2). Ranges span at
-    /// most 24 decades; the runs of a trajectory or convergence figure at most 1e9 steps
-    /// (summed, times the degrees of freedom). Not for region maps (see --window).
+    /// 1e-3:0.3); amplification: the scaled range LO:HI (default 1e-2:1e2); work: MIN:MAX
+    /// (default scaled 1e-3:0.5, as `teq work`). Ranges span at most 24 decades; the runs of a
+    /// trajectory or convergence figure at most 1e9 steps (summed, times the degrees of
+    /// freedom), of a work figure the budget of `teq work`. Not for region maps (see --window).
     #[arg(long = "dt", allow_hyphen_values = true)]
     pub dt: Option<String>,
     /// convergence: step sizes (default 14, at most 1000); amplification: points per curve
     /// (default 300; points x methods at most 1,000,000); region: cells per side (default 160;
-    /// points^2 x methods at most 5,000,000). Not for trajectories.
+    /// points^2 x methods at most 5,000,000); work: step sizes (default 12, at most 1000).
+    /// Not for trajectories.
     #[arg(long)]
     pub points: Option<usize>,
     /// region: the part of the plane drawn, RE_MIN:RE_MAX,IM_MIN:IM_MAX of h lambda with -e
@@ -90,6 +99,17 @@ pub struct PlotArgs {
     /// trajectory: also draw v(t) (second-order equations).
     #[arg(long)]
     pub velocity: bool,
+    /// work: one panel, error against this cost [default: both panels, wall time and force
+    /// evaluations; evals with --no-timings].
+    #[arg(long, value_enum)]
+    pub cost: Option<CostMeasure>,
+    /// work: which error a run is judged by [default: max, as `teq work`].
+    #[arg(long, value_enum)]
+    pub error: Option<ErrorMeasure>,
+    /// work: time nothing and draw error against force evaluations only, so that the same
+    /// inputs give the same figure byte for byte.
+    #[arg(long)]
+    pub no_timings: bool,
     /// Output file: FILE.png or FILE.svg.
     #[arg(short = 'o', long = "output", value_name = "FILE")]
     pub output: PathBuf,
@@ -214,24 +234,38 @@ fn refuse_ignored(a: &PlotArgs) -> crate::Result<()> {
     ];
     let velocity = ("--velocity", a.velocity.then(|| "true".to_string()));
     let window = ("--window", a.window.clone());
+    let work_only: Vec<(&str, Option<String>)> = vec![
+        ("--cost", a.cost.map(|c| cost_name(c).to_string())),
+        (
+            "--error",
+            a.error.map(|e| {
+                match e {
+                    ErrorMeasure::Final => "final",
+                    ErrorMeasure::Max => "max",
+                }
+                .to_string()
+            }),
+        ),
+        ("--no-timings", a.no_timings.then(|| "true".to_string())),
+    ];
     let points = ("--points", a.points.map(|p| p.to_string()));
     let dt = ("--dt", a.dt.clone());
     let kind = a.kind.name();
     let (refused, why): (Vec<(&str, Option<String>)>, String) = match a.kind {
         Kind::Trajectory => (
-            vec![points, window],
+            [vec![points, window], work_only].concat(),
             "a trajectory takes --dt (one step), --t-end or --periods, --velocity and the \
              equation's parameters"
                 .into(),
         ),
         Kind::Convergence => (
-            vec![velocity, window],
+            [vec![velocity, window], work_only].concat(),
             "a convergence figure takes --dt MIN:MAX, --points, --t-end or --periods and the \
              equation's parameters"
                 .into(),
         ),
         Kind::Amplification => (
-            [vec![velocity, window], time]
+            [vec![velocity, window], time, work_only]
                 .concat()
                 .into_iter()
                 .chain(
@@ -245,9 +279,15 @@ fn refuse_ignored(a: &PlotArgs) -> crate::Result<()> {
                 .into(),
         ),
         Kind::Region => (
-            [vec![dt, velocity], time, params].concat(),
+            [vec![dt, velocity], time, params, work_only].concat(),
             "a region map covers every step and every coefficient of its plane: it takes \
              --points and --window"
+                .into(),
+        ),
+        Kind::Work => (
+            vec![velocity, window],
+            "a work-precision figure takes --dt MIN:MAX, --points, --t-end or --periods, \
+             --cost, --error, --no-timings and the equation's parameters"
                 .into(),
         ),
     };
@@ -261,6 +301,13 @@ fn refuse_ignored(a: &PlotArgs) -> crate::Result<()> {
         }
     }
     Ok(())
+}
+
+fn cost_name(c: CostMeasure) -> &'static str {
+    match c {
+        CostMeasure::Time => "time",
+        CostMeasure::Evals => "evals",
+    }
 }
 
 fn over_budget(flag: &str, value: impl ToString, what: String) -> Error {
@@ -288,6 +335,10 @@ pub fn run(a: PlotArgs) -> anyhow::Result<ExitCode> {
     };
     let n_methods = methods.len().max(1) as u64;
     let dof = equation.dof().max(1) as u64;
+    // The file is opened (its folder checked) before anything is computed; nothing appears at
+    // its name unless the figure is drawn whole.
+    let (format, sink) = open(&a.output, &opts)?;
+    let draw = |figure: &Figure| write_figure(figure, format, &opts, sink);
     match a.kind {
         Kind::Trajectory => {
             let dt = match &a.dt {
@@ -321,14 +372,10 @@ pub fn run(a: PlotArgs) -> anyhow::Result<ExitCode> {
                 .into());
             }
             let data = trajectories(&methods, &equation, dt, t_end)?;
-            plot(
-                &Figure::Trajectory {
-                    data: &data,
-                    velocity: a.velocity,
-                },
-                &a.output,
-                &opts,
-            )?;
+            draw(&Figure::Trajectory {
+                data: &data,
+                velocity: a.velocity,
+            })?;
         }
         Kind::Convergence => {
             let t_end = a.time.resolve(&equation)?;
@@ -361,7 +408,7 @@ pub fn run(a: PlotArgs) -> anyhow::Result<ExitCode> {
                 .into());
             }
             let report = order(&methods, &equation, t_end, &counts)?;
-            plot(&Figure::Convergence(&report), &a.output, &opts)?;
+            draw(&Figure::Convergence(&report))?;
         }
         Kind::Amplification => {
             let (lo, hi) = match &a.dt {
@@ -390,7 +437,7 @@ pub fn run(a: PlotArgs) -> anyhow::Result<ExitCode> {
                 .into());
             }
             let data = amplification(&methods, &equation, lo, hi, points)?;
-            plot(&Figure::Amplification(&data), &a.output, &opts)?;
+            draw(&Figure::Amplification(&data))?;
         }
         Kind::Region => {
             let plane = plane.expect("set for regions");
@@ -429,7 +476,78 @@ pub fn run(a: PlotArgs) -> anyhow::Result<ExitCode> {
                 }
             };
             let data = regions(&methods, plane, window.x, window.y, n)?;
-            plot(&Figure::Region(&data), &a.output, &opts)?;
+            draw(&Figure::Region(&data))?;
+        }
+        Kind::Work => {
+            let t_end = a.time.resolve(&equation)?;
+            let (min, max) = match &a.dt {
+                Some(s) => log_range(s, "a work-precision figure's step range")?,
+                None => (1e-3 / rate, 0.5 / rate),
+            };
+            let points = a.points.unwrap_or(12);
+            if points > CONVERGENCE_POINTS_MAX {
+                return Err(Error::invalid(
+                    "--points",
+                    points,
+                    format!("at most {CONVERGENCE_POINTS_MAX} step sizes"),
+                )
+                .into());
+            }
+            if a.no_timings && a.cost == Some(CostMeasure::Time) {
+                return Err(Error::invalid(
+                    "--cost",
+                    "time",
+                    "evals when --no-timings leaves the times out",
+                )
+                .into());
+            }
+            let dts = Grid::new(min, max, points, Spacing::Log)?.values();
+            let steps = super::sweep::step_counts(t_end, &dts)?;
+            let runs = methods.len() * dts.len();
+            let passes = if a.no_timings { 1.0 } else { 3.0 };
+            let estimate: f64 = methods
+                .iter()
+                .flat_map(|m| steps.iter().map(move |&n| (m, n)))
+                .map(|(m, n)| crate::analysis::budget::run_work(m, &equation, n))
+                .sum();
+            Budget::default().check("this figure", passes * estimate, runs)?;
+            if !a.no_timings && runs > super::work::TIMED_RUNS_MAX {
+                return Err(Error::invalid(
+                    "--points",
+                    points,
+                    format!(
+                        "{runs} runs to time is over {}; ask for fewer points or methods, or \
+                         --no-timings",
+                        super::work::TIMED_RUNS_MAX
+                    ),
+                )
+                .into());
+            }
+            let panels = match (a.no_timings, a.cost) {
+                (true, _) => vec![CostMeasure::Evals],
+                (false, Some(c)) => vec![c],
+                (false, None) => vec![CostMeasure::Time, CostMeasure::Evals],
+            };
+            let progress =
+                super::ui::Progress::bar(runs as u64, if a.no_timings { "runs" } else { "timing" });
+            let data = work(
+                &methods,
+                &equation,
+                &dts,
+                t_end,
+                WorkOptions {
+                    timings: !a.no_timings,
+                    cost: panels[0],
+                    error: a.error.unwrap_or(ErrorMeasure::Max),
+                    target: None,
+                },
+                &mut |done, _| progress.set(done as u64),
+            )?;
+            drop(progress);
+            draw(&Figure::Work {
+                data: &data,
+                panels: &panels,
+            })?;
         }
     }
     Ok(ExitCode::SUCCESS)

@@ -77,15 +77,3 @@ pub fn render<R: Report>(report: &R, format: Format, style: &Style) -> anyhow::R
         Format::Markdown => report.table().render_markdown(),
     })
 }
-
-/// A temporary-file builder for the figures' writer (see [`output`] for the rules).
-pub(crate) fn output_builder(prefix: &str) -> tempfile::Builder<'_, 'static> {
-    let mut b = tempfile::Builder::new();
-    b.prefix(prefix);
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        b.permissions(std::fs::Permissions::from_mode(0o644));
-    }
-    b
-}

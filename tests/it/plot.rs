@@ -208,3 +208,315 @@ fn a_failed_plot_leaves_no_file() {
         "a failed plot left a file behind"
     );
 }
+
+fn tableau(name: &str) -> String {
+    format!(
+        "tableau:{}/cases/tableaux/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    )
+}
+
+/// The files left in a folder.
+fn files(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn an_svg_title_with_control_characters_and_markup_is_valid_xml() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("t.svg");
+    let title = "a <b> & \"c\" 'd'\u{1}\u{7}\u{1b}[31m\ttab\nline \u{FFFF}";
+    teq()
+        .args(["plot", "trajectory", "-m", "rk4", "--title", title, "-o"])
+        .arg(&p)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&p).unwrap();
+    let doc = roxmltree::Document::parse(&text).expect("valid XML");
+    let texts: Vec<&str> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .filter_map(|n| n.text())
+        .collect();
+    assert!(
+        texts.iter().any(|t| t.contains("a <b> & \"c\" 'd'")),
+        "{texts:?}"
+    );
+    // The shipped font is named: every text asks for DejaVu Sans first.
+    assert!(
+        doc.descendants()
+            .filter(|n| n.has_tag_name("text"))
+            .all(|n| n
+                .attribute("font-family")
+                .is_some_and(|f| f.starts_with("DejaVu Sans")))
+    );
+    assert!(text.contains("@font-face"));
+}
+
+#[test]
+fn coincident_methods_differ_in_colour_dash_and_marker_and_are_named_together() {
+    let styles = teq::report::plot::style::series_styles(
+        &[
+            "trapezoidal",
+            "newmark",
+            "implicit-compromise",
+            "rk3",
+            "tvd-rk3",
+        ],
+        &[],
+    );
+    for i in 0..styles.len() {
+        for j in 0..i {
+            assert_ne!(styles[i].color, styles[j].color, "{i} {j}");
+            assert!(
+                styles[i].dash != styles[j].dash && styles[i].marker != styles[j].marker,
+                "{i} {j}"
+            );
+        }
+    }
+    // On the spring the trapezoidal rule, Newmark and the compromise have one amplification
+    // curve; the legend says so.
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("a.svg");
+    teq()
+        .args([
+            "plot",
+            "amplification",
+            "-m",
+            "trapezoidal,newmark,implicit-compromise,rk4",
+            "--points",
+            "80",
+            "-o",
+        ])
+        .arg(&p)
+        .assert()
+        .success();
+    // (The legend wraps its labels to its column: lines join with a space.)
+    let texts = svg_texts(&p)
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ");
+    assert!(
+        texts.contains("trapezoidal (= newmark, implicit-compromise)"),
+        "{texts}"
+    );
+}
+
+#[test]
+fn a_user_tableau_never_takes_a_built_in_colour() {
+    let builtin: Vec<_> = teq::report::plot::style::BUILTIN_COLORS
+        .iter()
+        .map(|(_, c)| *c)
+        .collect();
+    let c = teq::report::plot::style::series_colors(&["forward-euler", "ssprk54"], &[false, true]);
+    assert!(!builtin.contains(&c[1]));
+}
+
+#[test]
+fn inputs_a_kind_ignores_are_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    for (args, says) in [
+        (&["region", "-e", "drag"][..], "drag"),
+        (&["region", "--dt", "0.1"][..], "--dt"),
+        (&["region", "--k", "4"][..], "--k"),
+        (&["trajectory", "--window", "0:1,0:1"][..], "--window"),
+        (&["convergence", "--velocity"][..], "--velocity"),
+        (&["amplification", "--no-timings"][..], "--no-timings"),
+        (&["work", "--velocity"][..], "--velocity"),
+        (&["work", "--no-timings", "--cost", "time"][..], "--cost"),
+    ] {
+        teq()
+            .arg("plot")
+            .args(args)
+            .arg("-o")
+            .arg(dir.path().join("x.png"))
+            .assert()
+            .code(2)
+            .stderr(predicates::str::contains(says));
+    }
+    assert!(files(dir.path()).is_empty());
+}
+
+#[test]
+fn the_region_window_fits_ssprk54_and_its_limit() {
+    // SSPRK(5,4) is stable on the real axis to -5.33: the fitted window holds it, with equal
+    // scales on both axes.
+    let eq = teq::analysis::figures::Plane::Complex;
+    let m = teq::methods::Method::from_name(
+        &tableau("ssprk54.toml"),
+        &teq::methods::MethodOptions::default(),
+    )
+    .unwrap();
+    let features =
+        teq::analysis::figures::region_extent(std::slice::from_ref(&m), eq, 1e3).unwrap();
+    let aspect = teq::report::plot::panel_aspect(1600, 1000, 1);
+    let w = teq::report::plot::fit_window(eq, &features, aspect);
+    assert!(w.x.0 < -5.33 - 0.2 && w.x.1 > 0.0, "{w:?}");
+    assert!(w.y.0 < -3.2 && w.y.1 > 3.2, "{w:?}");
+    let ratio = (w.x.1 - w.x.0) / (w.y.1 - w.y.0);
+    assert!((ratio - aspect).abs() < 1e-9 * aspect, "{ratio} {aspect}");
+    // And through the command line, with the limit named in its panel.
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("r.svg");
+    teq()
+        .args(["plot", "region", "-e", "scalar", "--points", "60", "-m"])
+        .arg(tableau("ssprk54.toml"))
+        .arg("-o")
+        .arg(&p)
+        .assert()
+        .success();
+    assert!(
+        svg_texts(&p).contains("stable to −5.331"),
+        "{}",
+        svg_texts(&p)
+    );
+    // A window given by hand is taken as given, and a bad one refused by name.
+    teq()
+        .args([
+            "plot",
+            "region",
+            "-e",
+            "scalar",
+            "--window",
+            "-8:1,-4:4",
+            "--points",
+            "20",
+            "-o",
+        ])
+        .arg(dir.path().join("w.png"))
+        .assert()
+        .success();
+    teq()
+        .args([
+            "plot",
+            "region",
+            "-e",
+            "scalar",
+            "--window",
+            "1:-8,-4:4",
+            "-o",
+        ])
+        .arg(dir.path().join("bad.png"))
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains("--window"));
+    assert!(!dir.path().join("bad.png").exists());
+}
+
+#[test]
+fn a_work_plot_renders_for_the_spring_without_timings_and_is_reproducible() {
+    let dir = tempfile::tempdir().unwrap();
+    let draw = |name: &str| {
+        let p = dir.path().join(name);
+        teq()
+            .args([
+                "plot",
+                "work",
+                "-m",
+                "forward-euler,symplectic-euler,rk4",
+                "-e",
+                "spring",
+                "--no-timings",
+                "--points",
+                "6",
+                "--width",
+                "900",
+                "--height",
+                "600",
+                "-o",
+            ])
+            .arg(&p)
+            .assert()
+            .success();
+        p
+    };
+    let (a, b) = (draw("a.png"), draw("b.png"));
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    let img = decode(&a);
+    assert_eq!((img.0, img.1), (900, 600));
+    assert!(ink(&img, 0.1, 0.7, 0.15, 0.85) > 0.01, "plot area is empty");
+    assert!(ink(&img, 0.76, 1.0, 0.0, 0.3) > 0.005, "no legend");
+    let s = draw("c.svg");
+    let texts = svg_texts(&s);
+    for want in [
+        "forward-euler",
+        "symplectic-euler",
+        "rk4",
+        "against force evaluations",
+        "Pareto front",
+        "on the front: 6 of 6 runs",
+    ] {
+        assert!(texts.contains(want), "{want}: {texts}");
+    }
+    // No time panel without timings.
+    assert!(!texts.contains("against wall time"), "{texts}");
+}
+
+#[test]
+fn a_failed_or_refused_plot_leaves_no_file_and_no_temporary_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let old = dir.path().join("old.png");
+    std::fs::write(&old, b"old").unwrap();
+    // Refused after the file was opened (the equation has no period): the old file stays.
+    teq()
+        .args(["plot", "amplification", "-e", "damping", "--d", "3", "-o"])
+        .arg(&old)
+        .assert()
+        .code(2);
+    assert_eq!(std::fs::read(&old).unwrap(), b"old");
+    // Over the budget: refused with the estimate in the message.
+    teq()
+        .args(["plot", "region", "--points", "5000", "-o"])
+        .arg(dir.path().join("big.png"))
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains("over the budget"))
+        .stderr(predicates::str::contains("5000^2"));
+    teq()
+        .args(["plot", "convergence", "--dt", "1e-9:1", "-o"])
+        .arg(dir.path().join("steps.png"))
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains("over the budget"));
+    teq()
+        .args(["plot", "amplification", "--dt", "1e-300:1e300", "-o"])
+        .arg(dir.path().join("decades.png"))
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains("24 decades"));
+    assert_eq!(files(dir.path()), vec!["old.png".to_string()]);
+}
+
+#[test]
+fn fonts_scale_with_the_figure() {
+    // The title is drawn larger in a larger figure (its ink in the top band grows).
+    let dir = tempfile::tempdir().unwrap();
+    let mut heights = vec![];
+    for (w, h) in [(800, 500), (1600, 1000)] {
+        let p = dir.path().join(format!("f{w}.png"));
+        teq()
+            .args(["plot", "trajectory", "-m", "rk4", "--title", "TITLE"])
+            .args(["--width", &w.to_string(), "--height", &h.to_string(), "-o"])
+            .arg(&p)
+            .assert()
+            .success();
+        let img = decode(&p);
+        // Rows of the top tenth with dark pixels: the title's height.
+        let (iw, ih, px) = &img;
+        let rows = (0..ih / 10)
+            .filter(|y| {
+                (0..*iw).any(|x| {
+                    let i = 4 * (y * iw + x) as usize;
+                    px[i] < 100 && px[i + 1] < 100 && px[i + 2] < 100
+                })
+            })
+            .count();
+        heights.push(rows);
+    }
+    assert!(heights[1] as f64 > 1.6 * heights[0] as f64, "{heights:?}");
+}

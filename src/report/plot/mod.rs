@@ -11,8 +11,9 @@
 //! A PNG is drawn at two or three times its size and averaged down: plotters' bitmap backend
 //! draws lines without anti-aliasing, and this gives smooth edges (figures above 6.5
 //! megapixels are drawn at their size, without it). Files are written whole or not at all: the
-//! figure is drawn into a temporary file in the target's folder, renamed over the target only
-//! once drawing succeeded. Values outside an axis range are never clamped onto the border: lines
+//! figure is drawn in memory (PNG encoded with the png crate, SVG into a string), then written
+//! through [`Sink`], which renames its temporary file over the target only once everything
+//! succeeded, and removes it on an error or a signal. Values outside an axis range are never clamped onto the border: lines
 //! stop at the border and a triangle marks where a curve left the figure. Ticks are computed
 //! here for any range ([`axis`]), so no axis range makes drawing hang.
 
@@ -22,9 +23,12 @@ mod convergence;
 mod region;
 pub mod style;
 mod trajectory;
+mod work;
 
 use std::path::Path;
 use std::sync::Once;
+
+use std::io::Write;
 
 use anyhow::{Context, anyhow, bail};
 use plotters::coord::Shift;
@@ -35,6 +39,8 @@ pub use region::{Window, fit_window, panel_aspect};
 
 use crate::analysis::figures::{AmplificationFigure, Plane, RegionFigure, TrajectoryFigure};
 use crate::analysis::order::OrderReport;
+use crate::analysis::work::{CostMeasure, WorkResult};
+use crate::report::output::Sink;
 use style::{Ctx, FAMILY, clean};
 
 /// The embedded font.
@@ -75,6 +81,11 @@ pub enum Figure<'a> {
     Convergence(&'a OrderReport),
     Amplification(&'a AmplificationFigure),
     Region(&'a RegionFigure),
+    /// A work-precision diagram with one panel per cost.
+    Work {
+        data: &'a WorkResult,
+        panels: &'a [CostMeasure],
+    },
 }
 
 fn register_font() -> anyhow::Result<()> {
@@ -121,54 +132,122 @@ pub fn check_size(width: u32, height: u32) -> crate::Result<()> {
     Ok(())
 }
 
-/// Draw a figure to `path` (`.png` or `.svg`, by extension), atomically.
+/// The file format of a figure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ImageFormat {
+    Png,
+    Svg,
+}
+
+impl ImageFormat {
+    /// The format a file name asks for: `.png` or `.svg` (any case); anything else is refused.
+    pub fn of(path: &Path) -> anyhow::Result<ImageFormat> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase());
+        match ext.as_deref() {
+            Some("png") => Ok(ImageFormat::Png),
+            Some("svg") => Ok(ImageFormat::Svg),
+            _ => bail!(
+                "invalid value '{}' for --output: a plot is written as FILE.png or FILE.svg",
+                path.display()
+            ),
+        }
+    }
+}
+
+/// Open the file a figure goes to, before anything is computed: the format from its name,
+/// the size checked, and a [`Sink`] that writes nothing until [`write_figure`] finishes it (so
+/// that a plot that fails, or is interrupted, leaves no file and no temporary file).
+pub fn open(path: &Path, opts: &PlotOptions) -> anyhow::Result<(ImageFormat, Sink)> {
+    let format = ImageFormat::of(path)?;
+    check_size(opts.width, opts.height)?;
+    Ok((format, Sink::create(Some(path))?))
+}
+
+/// Draw a figure to `path` (`.png` or `.svg`, by extension), whole or not at all.
 pub fn plot(figure: &Figure, path: &Path, opts: &PlotOptions) -> anyhow::Result<()> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(|e| e.to_ascii_lowercase());
-    let ext = match ext.as_deref() {
-        Some(e @ ("png" | "svg")) => e.to_string(),
-        _ => bail!(
-            "invalid value '{}' for --output: a plot is written as FILE.png or FILE.svg",
-            path.display()
-        ),
-    };
+    let (format, sink) = open(path, opts)?;
+    write_figure(figure, format, opts, sink)
+}
+
+/// Render a figure and write it to a sink opened by [`open`], making it final.
+pub fn write_figure(
+    figure: &Figure,
+    format: ImageFormat,
+    opts: &PlotOptions,
+    mut sink: Sink,
+) -> anyhow::Result<()> {
+    let bytes = render(figure, format, opts)?;
+    sink.write_all(&bytes).with_context(|| sink.describe())?;
+    sink.finish()
+}
+
+/// A figure as the bytes of a PNG or SVG file, drawn in memory.
+pub fn render(figure: &Figure, format: ImageFormat, opts: &PlotOptions) -> anyhow::Result<Vec<u8>> {
     check_size(opts.width, opts.height)?;
     register_font()?;
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let tmp = super::output_builder(".teq-plot-")
-        .suffix(&format!(".{ext}"))
-        .tempfile_in(dir)
-        .with_context(|| format!("could not create output file '{}'", path.display()))?;
     let (w, h) = (opts.width, opts.height);
     let title = clean(&opts.title.clone().unwrap_or_else(|| default_title(figure)));
-    let failed = |e: &dyn std::fmt::Display| anyhow!("could not write '{}': {e}", path.display());
-    if ext == "png" {
-        let ss = supersampling(w, h);
-        let (bw, bh) = (w * ss, h * ss);
-        let mut buf = vec![0u8; bw as usize * bh as usize * 3];
-        {
-            let root = BitMapBackend::with_buffer(&mut buf, (bw, bh)).into_drawing_area();
-            draw(figure, &root, &title, &Ctx::new(w, h, ss), &opts.custom)?;
-            root.present().map_err(|e| failed(&e))?;
+    let failed = |e: &dyn std::fmt::Display| anyhow!("could not draw the figure: {e}");
+    match format {
+        ImageFormat::Png => {
+            let ss = supersampling(w, h);
+            let (bw, bh) = (w * ss, h * ss);
+            let mut buf = vec![0u8; bw as usize * bh as usize * 3];
+            {
+                let root = BitMapBackend::with_buffer(&mut buf, (bw, bh)).into_drawing_area();
+                draw(figure, &root, &title, &Ctx::new(w, h, ss), &opts.custom)?;
+                root.present().map_err(|e| failed(&e))?;
+            }
+            let small = downsample(&buf, bw as usize, bh as usize, ss as usize);
+            encode_png(&small, w, h)
         }
-        let small = downsample(&buf, bw as usize, bh as usize, ss as usize);
-        let mut png = BitMapBackend::new(tmp.path(), (w, h));
-        png.blit_bitmap((0, 0), (w, h), &small)
-            .map_err(|e| failed(&e))?;
-        png.present().map_err(|e| failed(&e))?;
-    } else {
-        let root = SVGBackend::new(tmp.path(), (w, h)).into_drawing_area();
-        draw(figure, &root, &title, &Ctx::new(w, h, 1), &opts.custom)?;
-        root.present().map_err(|e| failed(&e))?;
+        ImageFormat::Svg => {
+            let mut text = String::new();
+            {
+                let root = SVGBackend::with_string(&mut text, (w, h)).into_drawing_area();
+                draw(figure, &root, &title, &Ctx::new(w, h, 1), &opts.custom)?;
+                root.present().map_err(|e| failed(&e))?;
+            }
+            Ok(name_font(&text).into_bytes())
+        }
     }
-    tmp.persist(path)
-        .with_context(|| format!("could not create output file '{}'", path.display()))?;
-    Ok(())
+}
+
+/// An RGB image as a PNG file.
+fn encode_png(rgb: &[u8], w: u32, h: u32) -> anyhow::Result<Vec<u8>> {
+    let mut out = Vec::with_capacity(rgb.len() / 4);
+    {
+        let mut enc = png::Encoder::new(&mut out, w, h);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut writer = enc.write_header().context("could not encode the PNG")?;
+        writer
+            .write_image_data(rgb)
+            .context("could not encode the PNG")?;
+        writer.finish().context("could not encode the PNG")?;
+    }
+    Ok(out)
+}
+
+/// Name the shipped font in an SVG: every text already asks for [`style::FAMILY`] (DejaVu
+/// Sans first); a style sheet declares the face as the locally installed DejaVu Sans, and a
+/// description says which font the figure was drawn with and where it ships. Embedding the
+/// font (760 kB) in every figure would make each SVG a megabyte.
+fn name_font(svg: &str) -> String {
+    let Some(open) = svg.find("<svg") else {
+        return svg.to_string();
+    };
+    let Some(close) = svg[open..].find('>') else {
+        return svg.to_string();
+    };
+    let at = open + close + 1;
+    let head = "\n<desc>Text set in DejaVu Sans (assets/fonts/DejaVuSans.ttf in teq, Bitstream Vera \
+                licence).</desc>\n<style>@font-face { font-family: \"DejaVu Sans\"; src: \
+                local(\"DejaVu Sans\"), local(\"DejaVuSans\"); }</style>";
+    format!("{}{head}{}", &svg[..at], &svg[at..])
 }
 
 /// Average `f x f` blocks of an RGB image `w x h`.
@@ -210,6 +289,11 @@ fn default_title(figure: &Figure) -> String {
             crate::report::num::human(r.t_end)
         ),
         Figure::Amplification(a) => format!("amplification: {}", a.equation.description),
+        Figure::Work { data, .. } => format!(
+            "work-precision: {}; T = {}",
+            data.equation.description,
+            crate::report::num::human(data.t_end)
+        ),
         Figure::Region(r) => match r.plane {
             Plane::Complex => "stability regions |R(h λ)| ≤ 1 of x' = λ x".to_string(),
             Plane::SecondOrder => {
@@ -235,6 +319,7 @@ fn draw<DB: DrawingBackend>(
         Figure::Convergence(r) => convergence::draw(&body, ctx, r, custom),
         Figure::Amplification(a) => amplification::draw(&body, ctx, a, custom),
         Figure::Region(r) => region::draw(&body, ctx, r),
+        Figure::Work { data, panels } => work::draw(&body, ctx, data, panels, custom),
     }
 }
 

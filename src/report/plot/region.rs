@@ -62,7 +62,7 @@ fn round_up(v: f64) -> f64 {
 }
 
 /// The changes of the methods' maps that a window shows. Every change on an axis (the measured
-/// limits) is shown. Off the axes, a method's changes out to three times their median distance
+/// limits) is shown. Off the axes, a method's changes out to one and a half times their median distance
 /// from the origin, so that a boundary running off to infinity does not stretch the window over
 /// everything else; and when some change is on an axis or of stability, changes between
 /// oscillating and monotone only out to 2.5 times the farthest of those (the implicit
@@ -75,7 +75,7 @@ pub fn shown_features(features: &[Vec<Change>]) -> Vec<(f64, f64)> {
         .map(|f| {
             let mut radii: Vec<f64> = f.iter().map(r).filter(|r| r.is_finite()).collect();
             radii.sort_by(f64::total_cmp);
-            let cap = radii.get(radii.len() / 2).map_or(0.0, |m| 3.0 * m);
+            let cap = radii.get(radii.len() / 2).map_or(0.0, |m| 1.5 * m);
             f.iter()
                 .copied()
                 .filter(|c| on_axis(c) || r(c) <= cap)
@@ -554,6 +554,7 @@ mod tests {
     #[test]
     fn panels_are_wider_than_tall_in_a_wide_figure_of_one() {
         assert!(panel_aspect(1600, 1000, 1) > 1.0);
-        assert!(panel_aspect(1600, 1000, 6) < panel_aspect(1600, 1000, 2));
+        // Side by side, two panels are taller than one alone.
+        assert!(panel_aspect(1600, 1000, 2) < panel_aspect(1600, 1000, 1));
     }
 }

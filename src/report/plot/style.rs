@@ -458,6 +458,22 @@ pub fn exit_marker<DB: DrawingBackend>(
     .map_err(err)
 }
 
+/// A black ring of radius `r` nominal pixels around `p` (drawing pixels), drawn under a
+/// marker to single its point out.
+pub fn ring<DB: DrawingBackend>(
+    area: &Area<DB>,
+    ctx: &Ctx,
+    p: (f64, f64),
+    r: f64,
+) -> anyhow::Result<()> {
+    area.draw(&Circle::new(
+        ipt(p),
+        ctx.ipx(r),
+        BLACK.stroke_width(ctx.ipx(2.5) as u32),
+    ))
+    .map_err(err)
+}
+
 /// Width of a text in drawing pixels.
 pub fn text_width<DB: DrawingBackend>(area: &Area<DB>, text: &str, style: &TextStyle) -> f64 {
     area.estimate_text_size(text, style)
@@ -594,6 +610,8 @@ pub enum Swatch {
     Triangle(RGBColor),
     /// A filled triangle pointing up (a curve that left the plot).
     Exit(RGBColor),
+    /// A black ring (a point on the Pareto front).
+    Ring,
 }
 
 #[derive(Clone, Debug)]
@@ -660,6 +678,7 @@ fn draw_swatch<DB: DrawingBackend>(
                 .map_err(err)
         }
         Swatch::Exit(c) => exit_marker(area, ctx, (mid.0, y - ctx.px(7.0)), true, *c),
+        Swatch::Ring => ring(area, ctx, mid, 11.0),
     }
 }
 
