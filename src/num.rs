@@ -31,10 +31,12 @@ pub fn complex(z: nalgebra::Complex<f64>) -> String {
     }
 }
 
-/// `text` with a long plain decimal (what `f64`'s `Display` writes for 1e300) rewritten as
+/// `text` with a long plain decimal (what `f64`'s `Display` writes for 1e300; integers of up to
+/// 24 digits are kept as given) rewritten as
 /// [`Num`] writes it; any other text unchanged.
 pub fn shorten(text: String) -> String {
-    if text.len() > 17
+    // Longer than any integer argument (u64::MAX has 20 digits): f64's plain digits.
+    if text.len() > 24
         && let Ok(x) = text.parse::<f64>()
         && text
             .bytes()
@@ -73,5 +75,6 @@ mod tests {
         assert_eq!(shorten(format!("{}", 1e-300)), "1e-300");
         assert_eq!(shorten("0.001:0.3".into()), "0.001:0.3");
         assert_eq!(shorten("xnotesx".into()), "xnotesx");
+        assert_eq!(shorten(u64::MAX.to_string()), "18446744073709551615");
     }
 }

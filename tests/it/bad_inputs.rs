@@ -143,6 +143,12 @@ fn run(c: &Case) {
         }
         Want::RunOrBudget => match code {
             Some(0) => {}
+            // Refused for its work, or for a rate that double precision cannot carry (the
+            // documented 1e-150..1e150 range), naming the argument.
+            Some(2) if stderr.contains("lies within 1e-150 to 1e150") => {
+                problems.extend(has_all(c.has));
+                problems.extend(has_all(&["invalid value '"]));
+            }
             Some(2) => {
                 problems.extend(has_all(c.has));
                 problems.extend(has_all(&["--max-steps"]));
@@ -639,10 +645,10 @@ cases! {
     plot_output_missing_dir: ["plot", "trajectory", "-o", "/nonexistent/x.png"] => USAGE, ["/nonexistent/x.png"];
     plot_output_is_dir: ["plot", "trajectory", "-o", "@/dir.png"] => USAGE, ["dir.png"];
     plot_output_dev_full: ["plot", "trajectory", "-o", "/dev/full"] => USAGE, ["/dev/full"];
-    plot_width_zero: ["plot", "trajectory", "-o", "@/x.png", "--width", "0"] => USAGE, ["--width", " 0x"];
-    plot_height_zero: ["plot", "trajectory", "-o", "@/x.png", "--height", "0"] => USAGE, ["--height", "x0 "];
+    plot_width_zero: ["plot", "trajectory", "-o", "@/x.png", "--width", "0"] => USAGE, ["--width", "'0'"];
+    plot_height_zero: ["plot", "trajectory", "-o", "@/x.png", "--height", "0"] => USAGE, ["--height", "'0'"];
     plot_width_negative: ["plot", "trajectory", "-o", "@/x.png", "--width", "-1"] => USAGE, ["--width", "'-1'"] not [UNEXPECTED];
-    plot_huge_canvas: ["plot", "trajectory", "-o", "@/x.png", "--width", "100000", "--height", "100000"] => USAGE, ["--width", "100000x100000"];
+    plot_huge_canvas: ["plot", "trajectory", "-o", "@/x.png", "--width", "100000", "--height", "100000"] => USAGE, ["--width", "'100000'"];
     plot_trajectory_dt_range: ["plot", "trajectory", "-o", "@/x.png", "--dt", "1:2"] => USAGE, ["--dt", "'1:2'"];
     plot_trajectory_dt_zero: ["plot", "trajectory", "-o", "@/x.png", "--dt", "0"] => USAGE, ["--dt", "'0'"];
     plot_trajectory_dt_negative: ["plot", "trajectory", "-o", "@/x.png", "--dt", "-1"] => USAGE, ["--dt", "'-1'"] not [UNEXPECTED];
