@@ -309,7 +309,6 @@ cases! {
     scalar_lambda_nan: ["sweep", "-e", "scalar", "--lambda", "nan"] => USAGE, ["--lambda", "'nan'"];
     scalar_lambda_inf: ["sweep", "-e", "scalar", "--lambda", "inf"] => USAGE, ["--lambda", "'inf'"];
     scalar_lambda_two_imaginary: ["sweep", "-e", "scalar", "--lambda", "1+i+i"] => USAGE, ["--lambda", "'1+i+i'"];
-    #[ignore = "STEPS: refused without a budget estimate or --max-steps, blaming --t-end/--dt"]
     scalar_lambda_subnormal: ["sweep", "-e", "scalar", "--lambda", "-1e-320"] => RUN_OR_BUDGET, [];
     scalar_lambda_zero: ["sweep", "-e", "scalar", "--lambda", "0"] => RUN_OR_BUDGET, [];
     scalar_lambda_huge: ["sweep", "-e", "scalar", "--lambda", "1e308"] => RUN_OR_BUDGET, [];
@@ -610,7 +609,6 @@ cases! {
     order_points_zero: ["order", "--points", "0"] => USAGE, ["--points", "'0'"];
     order_points_one: ["order", "--points", "1"] => USAGE, ["--points", "'1'"];
     order_points_1e9: ["order", "--points", "1e9"] => REFUSED, ["--points", "'1e9'"];
-    #[ignore = "PANIC: capacity overflow on --points u64::MAX"]
     order_points_u64_max: ["order", "--points", "18446744073709551615"] => REFUSED, ["--points", "'18446744073709551615'"];
     order_t_end_negative: ["order", "--t-end", "-1"] => USAGE, ["--t-end", "'-1'"] not [UNEXPECTED];
     order_t_end_zero: ["order", "--t-end", "0"] => USAGE, ["--t-end", "'0'"];
@@ -620,7 +618,6 @@ cases! {
     order_t_end_astronomical: ["order", "--t-end", "1e300"] => BUDGET, [];
     #[ignore = "STEPS: refused without a budget estimate or --max-steps, blaming --t-end/--dt"]
     order_dt_astronomical: ["order", "--dt", "1e-300:1e-299"] => BUDGET, [];
-    #[ignore = "HANG: runs past 20 s, no work budget"]
     order_dt_1e9_steps: ["order", "--dt", "1e-9:1e-8"] => BUDGET, [];
     order_dt_word: ["order", "--dt", "abc"] => USAGE, ["--dt", "'abc'"];
     order_dt_reversed: ["order", "--dt", "2:1"] => USAGE, ["--dt", "'2:1'"];
@@ -659,30 +656,20 @@ cases! {
     plot_trajectory_t_end_negative: ["plot", "trajectory", "-o", "@/x.png", "--t-end", "-1"] => USAGE, ["--t-end", "'-1'"] not [UNEXPECTED];
     #[ignore = "STEPS: refused without a budget estimate or --max-steps, blaming --t-end/--dt"]
     plot_trajectory_periods_astronomical: ["plot", "trajectory", "-o", "@/x.png", "--periods", "1e300"] => BUDGET, [];
-    #[ignore = "UNUSED: unused parameter silently accepted"]
     plot_trajectory_points_unused: ["plot", "trajectory", "-o", "@/x.png", "--points", "5"] => USAGE, ["--points", "'5'"];
-    #[ignore = "UNUSED: unused parameter silently accepted"]
     plot_convergence_velocity_unused: ["plot", "convergence", "-o", "@/x.png", "--velocity"] => USAGE, ["--velocity"];
-    #[ignore = "UNUSED: unused parameter silently accepted"]
     plot_region_dt_unused: ["plot", "region", "-o", "@/x.png", "--dt", "0.1"] => USAGE, ["--dt", "'0.1'"];
-    #[ignore = "UNUSED: unused parameter silently accepted"]
     plot_region_t_end_unused: ["plot", "region", "-o", "@/x.png", "--t-end", "5"] => USAGE, ["--t-end", "'5'"];
-    #[ignore = "UNUSED: unused parameter silently accepted"]
     plot_amplification_t_end_unused: ["plot", "amplification", "-o", "@/x.png", "--t-end", "5"] => USAGE, ["--t-end", "'5'"];
     #[ignore = "STEPS: refused without a budget estimate or --max-steps, blaming --t-end/--dt"]
     plot_convergence_dt_astronomical: ["plot", "convergence", "-o", "@/x.png", "--dt", "1e-300:1e-299"] => BUDGET, [];
     plot_convergence_points_one: ["plot", "convergence", "-o", "@/x.png", "--points", "1"] => USAGE, ["--points", "'1'"];
-    #[ignore = "PANIC: capacity overflow on --points u64::MAX"]
     plot_convergence_points_u64_max: ["plot", "convergence", "-o", "@/x.png", "--points", "18446744073709551615"] => REFUSED, ["--points", "'18446744073709551615'"];
     plot_amplification_on_damping: ["plot", "amplification", "-o", "@/x.png", "-e", "damping"] => USAGE, ["-e", "'damping'"];
     plot_amplification_dt_zero: ["plot", "amplification", "-o", "@/x.png", "--dt", "0:1"] => USAGE, ["--dt", "'0:1'"];
-    #[ignore = "PANIC: capacity overflow on --points u64::MAX"]
     plot_amplification_points_u64_max: ["plot", "amplification", "-o", "@/x.png", "--points", "18446744073709551615"] => REFUSED, ["--points", "'18446744073709551615'"];
-    #[ignore = "HANG: runs past 20 s, no work budget"]
     plot_amplification_points_1e8: ["plot", "amplification", "-o", "@/x.png", "--points", "100000000"] => REFUSED, ["--points", "'100000000'"];
-    #[ignore = "PANIC: capacity overflow on --points u64::MAX"]
     plot_region_points_u64_max: ["plot", "region", "-o", "@/x.png", "--points", "18446744073709551615"] => REFUSED, ["--points", "'18446744073709551615'"];
-    #[ignore = "HANG: runs past 20 s, no work budget"]
     plot_region_points_1e5: ["plot", "region", "-o", "@/x.png", "--points", "100000"] => REFUSED, ["--points", "'100000'"];
     plot_region_partitioned_on_scalar: ["plot", "region", "-o", "@/x.png", "-e", "scalar", "-m", "symplectic-euler"] => USAGE, ["symplectic-euler"];
     #[ignore = "FLAG: unknown name, the message does not name -m or -e"]
@@ -913,7 +900,6 @@ cases! {
     work_k_tiny: ["work", "--k", "1e-300"] => RUN_OR_BUDGET, [];
     work_k_huge: ["work", "--k", "1e300"] => RUN_OR_BUDGET, [];
     work_d_huge: ["work", "-e", "damping", "--d", "1e300"] => RUN_OR_BUDGET, [];
-    #[ignore = "STEPS: refused without a budget estimate or --max-steps, blaming --t-end/--dt"]
     work_lambda_subnormal: ["work", "-e", "scalar", "--lambda", "-1e-320"] => RUN_OR_BUDGET, [];
     work_newmark_beta_huge: ["work", "-m", "newmark", "--beta", "1e308"] => RUN_OR_BUDGET, [];
     work_output_missing_dir: ["work", "-o", "/nonexistent/dir/w.csv"] => USAGE, ["/nonexistent/dir/w.csv"];
@@ -972,7 +958,6 @@ cases! {
     order_unknown_method_case: ["order", "-m", "RK4,Xnotesx"] => USAGE, ["'Xnotesx'"];
     limits_scalar_lambda_zero: ["limits", "-e", "scalar", "--lambda", "0"] => RUN_OR_BUDGET, [];
     limits_lambda_positive_huge: ["limits", "-e", "scalar", "--lambda", "1e300"] => RUN_OR_BUDGET, [];
-    #[ignore = "STEPS: refused without a budget estimate or --max-steps, blaming --t-end/--dt"]
     order_lambda_subnormal: ["order", "-e", "scalar", "--lambda", "-1e-320"] => RUN_OR_BUDGET, [];
     order_d_huge: ["order", "-e", "damping", "--d", "1e300"] => RUN_OR_BUDGET, [];
     order_periods_1e12: ["order", "--periods", "1e12"] => USAGE, ["--periods"];
@@ -981,7 +966,6 @@ cases! {
     plot_amplification_dt_extreme: ["plot", "amplification", "-m", "fe", "-o", "@/a.svg", "--dt", "1e-300:1e300"] => RUN_OR_BUDGET, [];
     #[ignore = "GRID: log grid over a range wider than 1.8e308 holds an infinite step"]
     plot_amplification_log_grid_overflow: ["plot", "amplification", "-m", "fe", "-o", "@/g.svg", "--dt", "1e-308:3", "--points", "3"] => RUN_OR_BUDGET, [];
-    #[ignore = "UNUSED: unused parameter silently accepted"]
     plot_region_k_unused: ["plot", "region", "-o", "@/r.svg", "--k", "4"] => USAGE, ["--k", "'4'"];
 }
 
