@@ -42,17 +42,63 @@ fn unit_costs(eq: &AnyEquation) -> (f64, f64) {
 }
 
 /// Estimated work of `steps` steps of `method` on `eq`.
+///
+/// An explicit `s`-stage step is `s` evaluations plus `s^2 / 2` stage combinations. An
+/// implicit one adds its solves: `s` of the stage matrix for a lower-triangular tableau, one
+/// of the coupled `s n x s n` system otherwise (`(s n)^2`, after a factorization of
+/// `(s n)^3 / 3` once per run, or per Newton iteration on a nonlinear equation).
 pub fn run_work(method: &Method, eq: &AnyEquation, steps: u64) -> f64 {
     let (eval, solve) = unit_costs(eq);
+    let (per_step, per_run) = step_work(method, eval, solve, eq.dof(), eq.is_linear());
+    steps as f64 * per_step + per_run
+}
+
+/// Work per step and per run (see [`run_work`]) with `n` degrees of freedom whose evaluation
+/// costs `eval` and whose stage solve costs `solve`.
+fn step_work(method: &Method, eval: f64, solve: f64, n: usize, linear: bool) -> (f64, f64) {
+    let n = n.max(1) as f64;
     let s = method.force_evals_per_step() as f64;
-    let mut per_step = s * eval;
+    let coupled = method
+        .tableau()
+        .is_some_and(|t| (0..t.stages()).any(|i| (i + 1..t.stages()).any(|j| t.a(i, j) != 0.0)));
+    let mut per_step = s * eval + 0.5 * s * s * n;
+    let mut per_run = RUN_OVERHEAD;
     if method.is_implicit() {
-        per_step += s * solve;
-        if !eq.is_linear() {
-            per_step *= NEWTON_GUESS;
+        let factor = if coupled {
+            (s * n).powi(3) / 3.0
+        } else {
+            s * n.powi(3) / 3.0
+        };
+        per_step += if coupled { (s * n).powi(2) } else { s * solve };
+        if linear {
+            per_run += factor;
+        } else {
+            per_step = (per_step + factor) * NEWTON_GUESS;
         }
     }
-    steps as f64 * per_step + RUN_OVERHEAD
+    (per_step, per_run)
+}
+
+/// Estimated work of `teq limits` for `method` on `eq`: the one-step maps it probes (each a
+/// step from every basis state, in double-double arithmetic, about ten times a double step),
+/// and the simulated confirmations.
+pub fn limits_work(method: &Method, eq: &AnyEquation, simulate: bool) -> f64 {
+    /// Map probes of a limits run (two properties, scans and bisections, rho_inf), per mode.
+    const MAP_PROBES: f64 = 600.0;
+    /// Simulated runs (two properties, 3 per decade over up to 12 decades and bisections).
+    const SIM_RUNS: f64 = 120.0;
+    const DOUBLE_DOUBLE: f64 = 10.0;
+    // The maps are probed per mode (a one-degree-of-freedom map of two states) for every
+    // linear equation; systems have at most `dof` distinct modes.
+    let (per_step, per_run) = step_work(method, 1.0, 1.0, 1, eq.is_linear());
+    let factor = per_run - RUN_OVERHEAD;
+    let maps = MAP_PROBES * DOUBLE_DOUBLE * eq.dof().max(1) as f64 * (2.0 * per_step + factor);
+    let sims = if simulate && eq.dof() <= super::limits::SIMULATED_DOF_MAX {
+        SIM_RUNS * run_work(method, eq, super::limits::SIM_STEPS)
+    } else {
+        0.0
+    };
+    maps + sims
 }
 
 /// A budget of work.

@@ -147,7 +147,10 @@ fn defective_on_unit_circle(a: &DMatrix<f64>, eig: &[Complex<f64>], tol: f64) ->
         let shifted = DMatrix::from_fn(n, n, |r, c| {
             Complex::new(a[(r, c)], 0.0) - if r == c { mu } else { Complex::new(0.0, 0.0) }
         });
-        let sv = shifted.singular_values();
+        let Some(sv) = crate::linalg::singular_values(&shifted) else {
+            // An iteration that does not converge decides nothing: no Jordan block claimed.
+            continue;
+        };
         let small = sv
             .iter()
             .filter(|&&s| s <= (100.0 * spread).max(1e-9 * scale))
@@ -188,8 +191,9 @@ pub fn transient_growth(map: &DMatrix<f64>, max_n: usize) -> (f64, usize) {
     (best, at)
 }
 
+/// `||m||_2`; infinite when it cannot be computed (a map with non-finite entries is unbounded).
 fn spectral_norm(m: &DMatrix<f64>) -> f64 {
-    m.singular_values().iter().copied().fold(0.0, f64::max)
+    crate::linalg::singular_values(m).map_or(f64::INFINITY, |sv| sv.into_iter().fold(0.0, f64::max))
 }
 
 /// The transient growth of a run and of the exact flow, for a non-normal Jacobian.

@@ -97,8 +97,10 @@ impl Grid {
                 } else {
                     let f = i as f64 / last;
                     match self.spacing {
-                        Spacing::Log => (self.min.ln() + f * (self.max / self.min).ln()).exp(),
-                        Spacing::Lin => self.min + f * (self.max - self.min),
+                        // Logarithms taken apart: max / min overflows for ranges wider than
+                        // f64's, and max - min for ends of opposite extremes.
+                        Spacing::Log => ((1.0 - f) * self.min.ln() + f * self.max.ln()).exp(),
+                        Spacing::Lin => (1.0 - f) * self.min + f * self.max,
                     }
                 }
             })
@@ -128,6 +130,22 @@ pub fn parse_range(s: &str) -> Result<(f64, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn grids_over_the_whole_double_range_stay_finite_and_ordered() {
+        for (lo, hi) in [
+            (1.49e-308, 3.0),
+            (5e-324, 1.7e308),
+            (1e-300, 1e300),
+            (1.0, f64::MAX),
+        ] {
+            for spacing in [Spacing::Log, Spacing::Lin] {
+                let v = Grid::new(lo, hi, 7, spacing).unwrap().values();
+                assert!(v.iter().all(|x| x.is_finite() && *x > 0.0), "{v:?}");
+                assert!(v.windows(2).all(|w| w[0] <= w[1]), "{v:?}");
+            }
+        }
+    }
 
     #[test]
     fn grids_hit_their_ends_exactly() {

@@ -4,7 +4,7 @@ use std::process::ExitCode;
 
 use clap::Args;
 
-use super::{EquationArgs, MethodArgs, OutputArgs};
+use super::{BudgetArgs, EquationArgs, MethodArgs, OutputArgs};
 use crate::Error;
 use crate::analysis::limits::{LimitOptions, limits};
 
@@ -20,6 +20,8 @@ pub struct LimitsArgs {
     /// Amplitude loss per true period allowed by the damping limit.
     #[arg(long = "damping-tol", default_value_t = 0.01)]
     pub damping_tol: f64,
+    #[command(flatten)]
+    pub budget: BudgetArgs,
     #[command(flatten)]
     pub output: OutputArgs,
 }
@@ -42,6 +44,13 @@ pub fn report(a: &LimitsArgs) -> anyhow::Result<crate::analysis::limits::LimitsR
     if !(a.damping_tol.is_finite() && a.damping_tol > 0.0 && a.damping_tol < 1.0) {
         return Err(Error::invalid("--damping-tol", a.damping_tol, "a fraction in (0, 1)").into());
     }
+    let work: f64 = methods
+        .iter()
+        .map(|m| crate::analysis::budget::limits_work(m, &equation, true))
+        .sum();
+    a.budget
+        .resolve()?
+        .check("this limits analysis", work, methods.len())?;
     let report = limits(
         &methods,
         &equation,

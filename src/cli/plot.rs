@@ -140,7 +140,7 @@ fn single(s: &str) -> crate::Result<f64> {
 fn log_range(s: &str, what: &str) -> crate::Result<(f64, f64)> {
     let (lo, hi) = parse_range(s)?;
     crate::analysis::check_range(lo, hi)?;
-    let decades = (hi / lo).log10();
+    let decades = hi.log10() - lo.log10();
     if decades > MAX_DECADES {
         return Err(Error::invalid(
             "--dt",

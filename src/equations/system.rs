@@ -991,7 +991,9 @@ pub fn defective_cluster(a: &DMatrix<f64>, eig: &[Complex<f64>]) -> Option<Compl
         let shifted = DMatrix::from_fn(n, n, |r, c| {
             Complex::new(a[(r, c)], 0.0) - if r == c { mu } else { Complex::new(0.0, 0.0) }
         });
-        let sv = shifted.singular_values();
+        let Some(sv) = crate::linalg::singular_values(&shifted) else {
+            continue;
+        };
         let small = sv
             .iter()
             .filter(|&&s| s <= (100.0 * spread).max(1e-10 * scale))

@@ -12,6 +12,27 @@ pub use dense::{DenseCholesky, DenseFactor, DenseLu, Singular};
 
 use crate::real::Real;
 
+/// The singular values of `m` (real or complex), or None when it has a non-finite entry or
+/// the iteration does not converge. The matrix is divided by its largest entry first, and the
+/// iteration is capped: nalgebra's unbounded SVD loops forever on entries past about 1e154,
+/// whose squares overflow.
+pub fn singular_values<T>(m: &nalgebra::DMatrix<T>) -> Option<Vec<f64>>
+where
+    T: nalgebra::ComplexField<RealField = f64>,
+{
+    let scale = m.iter().fold(0.0f64, |s, z| s.max(z.clone().modulus()));
+    if !scale.is_finite() {
+        return None;
+    }
+    if scale == 0.0 {
+        return Some(vec![0.0; m.nrows().min(m.ncols())]);
+    }
+    let b = m.map(|z| z.unscale(scale));
+    let n = m.nrows().max(m.ncols());
+    nalgebra::SVD::try_new(b, false, false, f64::EPSILON, 100 * n + 1000)
+        .map(|svd| svd.singular_values.iter().map(|v| v * scale).collect())
+}
+
 /// A factored Newton matrix of implicit stages: solves in place, allocating nothing.
 pub trait StageFactor<T>: Send + Sync {
     /// Solve `A x = b` in place; false when the factorization is unusable.

@@ -437,11 +437,8 @@ cases! {
     limits_dt_unused_on_damping: ["limits", "-e", "damping", "--dt", "0.5"] => USAGE, ["--dt", "'0.5'"];
     #[ignore = "UNUSED: unused parameter silently accepted"]
     limits_damping_tol_unused_on_damping: ["limits", "-e", "damping", "--damping-tol", "0.1"] => USAGE, ["--damping-tol", "'0.1'"];
-    #[ignore = "HANG: runs past 20 s, no work budget"]
     limits_implicit_1000_stages: ["limits", "-m", "tableau:@/t_implicit1000.toml", "-e", "damping"] => RUN_OR_BUDGET, [];
-    #[ignore = "HANG: runs past 20 s, no work budget"]
     limits_explicit_1000_stages: ["limits", "-m", "tableau:@/t_explicit1000.toml", "-e", "damping"] => RUN_OR_BUDGET, [];
-    #[ignore = "HANG: runs past 20 s, no work budget"]
     limits_system_extreme_spread: ["limits", "-e", "system", "--stiffness", "[[1e300,0],[0,1e-300]]"] => RUN_OR_BUDGET, [];
 
     // ---------------------------------------------------------------- tableau files ---
@@ -964,8 +961,7 @@ cases! {
     plot_trajectory_k_tiny: ["plot", "trajectory", "-o", "@/k.svg", "--k", "1e-300"] => RUN_OR_BUDGET, [];
     #[ignore = "HANG: runs past 20 s, no work budget"]
     plot_amplification_dt_extreme: ["plot", "amplification", "-m", "fe", "-o", "@/a.svg", "--dt", "1e-300:1e300"] => RUN_OR_BUDGET, [];
-    #[ignore = "GRID: log grid over a range wider than 1.8e308 holds an infinite step"]
-    plot_amplification_log_grid_overflow: ["plot", "amplification", "-m", "fe", "-o", "@/g.svg", "--dt", "1e-308:3", "--points", "3"] => RUN_OR_BUDGET, [];
+    plot_amplification_log_grid_overflow: ["plot", "amplification", "-m", "fe", "-o", "@/g.svg", "--dt", "1e-308:3", "--points", "3"] => USAGE, ["--dt", "'1e-308:3'", "spans 308"];
     plot_region_k_unused: ["plot", "region", "-o", "@/r.svg", "--k", "4"] => USAGE, ["--k", "'4'"];
 }
 

@@ -1004,7 +1004,6 @@ fn fuzz_method_lists() {
 
 /// A log grid whose ends are 1e308 apart (MAX / MIN overflows) still holds finite steps.
 #[test]
-#[ignore = "GRID: log grid over a range wider than 1.8e308 holds an infinite step"]
 fn log_grid_spanning_the_range() {
     use teq::analysis::{Grid, Spacing};
     fuzz(

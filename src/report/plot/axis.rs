@@ -56,7 +56,7 @@ impl Axis {
             hi = lo * 10.0;
         }
         lo = lo.max(f64::MIN_POSITIVE);
-        if (hi / lo).log10() > MAX_DECADES {
+        if hi.log10() - lo.log10() > MAX_DECADES {
             hi = lo * 10f64.powf(MAX_DECADES);
         }
         if hi / lo < 1.0 + 1e-9 {
