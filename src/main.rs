@@ -42,6 +42,7 @@ fn main() -> ExitCode {
             ExitCode::from(INTERRUPTED)
         }
         Err(e) => {
+            let e = teq::cli::Given::from_env().restate(e);
             eprintln!("{} {e:#}", teq::cli::ui::error_prefix());
             ExitCode::from(2)
         }

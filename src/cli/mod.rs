@@ -5,6 +5,7 @@
 mod advise;
 mod catalogue;
 mod check;
+mod given;
 mod limits;
 mod order;
 mod plot;
@@ -23,6 +24,7 @@ use crate::equations::{AnyEquation, Params, parse_complex as scalar_parse_comple
 use crate::methods::{Method, MethodOptions};
 use crate::report::{self, Format, Report};
 
+pub use given::Given;
 pub use ui::ColorChoice;
 
 /// teq: measure how time integrators behave on the test equations of the cs533d notes:

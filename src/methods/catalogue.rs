@@ -205,6 +205,16 @@ impl Method {
     /// Look a method up by name or alias (case-insensitive), or load `tableau:PATH`.
     pub fn from_name(name: &str, opts: &MethodOptions) -> Result<Method> {
         if let Some(path) = name.strip_prefix("tableau:") {
+            if path.trim().is_empty() {
+                return Err(Error::Tableau {
+                    path: path.into(),
+                    field: "path".into(),
+                    message: format!(
+                        "'{name}' names no file: give tableau:PATH, the path of a Butcher \
+                         tableau file"
+                    ),
+                });
+            }
             let loaded = tableau::load(Path::new(path))?;
             return Ok(Method {
                 name: loaded.name.unwrap_or_else(|| name.to_string()),
