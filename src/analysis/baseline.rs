@@ -30,6 +30,31 @@ pub fn compare(file: &str, saved: &Value, fresh: &Value, tol: &[(String, f64)]) 
     out
 }
 
+/// The names of the figures of a report (the field names a `--tol` can set).
+pub fn figure_names(report: &Value) -> Vec<String> {
+    fn walk(v: &Value, out: &mut Vec<String>) {
+        match v {
+            Value::Object(o) => {
+                for (k, v) in o {
+                    if default_tolerance(k).is_none() {
+                        continue;
+                    }
+                    if !(v.is_object() || v.is_array() || out.contains(k)) {
+                        out.push(k.clone());
+                    }
+                    walk(v, out);
+                }
+            }
+            Value::Array(a) => a.iter().for_each(|v| walk(v, out)),
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    walk(report, &mut out);
+    out.sort();
+    out
+}
+
 fn label(v: &Value) -> Option<String> {
     v.get("method").and_then(|m| m.as_str()).map(String::from)
 }
@@ -114,5 +139,22 @@ fn leaf(
         tol,
         absolute,
         passed,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn figure_names_are_the_leaves_that_are_figures() {
+        let v: Value = serde_json::json!({
+            "teq": "0.1", "command": ["limits"],
+            "results": [{"method": "fe", "stability": {"scaled": 2.0, "wall_s": 1.0}}]
+        });
+        assert_eq!(
+            figure_names(&v),
+            vec!["method".to_string(), "scaled".to_string()]
+        );
     }
 }

@@ -9,7 +9,7 @@ use clap::{Args, Parser};
 
 use super::{Cli, Command, OutputArgs};
 use crate::Error;
-use crate::analysis::baseline::compare;
+use crate::analysis::baseline::{compare, figure_names};
 use crate::analysis::check::{Case, CheckReport, check, load, update};
 
 /// Cases are TOML `[[case]]` tables; every field is described in `teq check --help` and in
@@ -118,7 +118,20 @@ pub fn run(a: CheckArgs) -> anyhow::Result<ExitCode> {
     })
 }
 
+/// `--tol` as typed: `FIELD=TOL`.
+fn tol_text((k, v): &(String, f64)) -> String {
+    format!("{k}={v}")
+}
+
 fn cases(a: &CheckArgs) -> anyhow::Result<CheckReport> {
+    if let Some(t) = a.tol.first() {
+        return Err(super::unused(
+            "--tol",
+            tol_text(t),
+            "without --baseline (a case file gives each case its tol)",
+        )
+        .into());
+    }
     let files = expand(&a.files)?;
     let mut all: Vec<(PathBuf, Vec<Case>)> = Vec::new();
     for f in &files {
@@ -175,11 +188,34 @@ fn baseline(path: &Path, a: &CheckArgs) -> anyhow::Result<CheckReport> {
                 format!("its command does not parse: {e}"),
             )
         })?;
-    super::set_command_line(command);
+    let figures = figure_names(&saved);
+    if let Some(t) = a.tol.iter().find(|(k, _)| !figures.contains(k)) {
+        return Err(Error::invalid(
+            "--tol",
+            tol_text(t),
+            format!(
+                "'{}' is not a figure of {label}; its figures are {}",
+                t.0,
+                figures.join(", ")
+            ),
+        )
+        .into());
+    }
+    let context = || {
+        format!(
+            "--baseline {label}: its command 'teq {}'",
+            command.join(" ")
+        )
+    };
+    super::set_command_line(command.clone());
     let fresh = match cli.command {
-        Command::Limits(l) => serde_json::to_value(super::limits::report(&l)?)?,
-        Command::Order(o) => serde_json::to_value(super::order::report(&o)?)?,
-        Command::Table(t) => serde_json::to_value(super::order::table_report(&t)?)?,
+        Command::Limits(l) => {
+            serde_json::to_value(super::limits::report(&l).with_context(context)?)?
+        }
+        Command::Order(o) => serde_json::to_value(super::order::report(&o).with_context(context)?)?,
+        Command::Table(t) => {
+            serde_json::to_value(super::order::table_report(&t).with_context(context)?)?
+        }
         _ => {
             return Err(Error::invalid(
                 "--baseline",

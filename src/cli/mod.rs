@@ -78,8 +78,36 @@ impl Cli {
     pub fn parse_args() -> Cli {
         use clap::FromArgMatches;
         let matches = Cli::command_line().get_matches();
+        let mut explicit = Vec::new();
+        let mut m = Some(&matches);
+        while let Some(sub) = m {
+            explicit.extend(
+                sub.ids()
+                    .filter(|id| {
+                        sub.value_source(id.as_str())
+                            == Some(clap::parser::ValueSource::CommandLine)
+                    })
+                    .map(|id| id.as_str().to_string()),
+            );
+            m = sub.subcommand().map(|(_, s)| s);
+        }
+        let _ = EXPLICIT.set(explicit);
         Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
     }
+}
+
+static EXPLICIT: std::sync::OnceLock<Vec<String>> = std::sync::OnceLock::new();
+
+/// Whether the argument `id` (a field name: `damping_tol`, `equation`) was given on the command
+/// line rather than taken from its default. False outside [`Cli::parse_args`] (a baseline's
+/// recorded command, tests).
+pub fn explicit(id: &str) -> bool {
+    EXPLICIT.get().is_some_and(|e| e.iter().any(|x| x == id))
+}
+
+/// `long` given where nothing reads it: an error quoting the value.
+pub fn unused(long: &str, value: impl ToString, why: &str) -> crate::Error {
+    crate::Error::invalid(long, value, format!("{long} is not used {why}"))
 }
 
 #[derive(Debug, Subcommand)]
@@ -141,7 +169,10 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Methods(a) => catalogue::methods(a),
         Command::Equations(a) => catalogue::equations(a),
         Command::Sweep(a) => sweep::run(*a),
-        Command::Limits(a) => limits::run(*a),
+        Command::Limits(a) => {
+            limits_unused(&a)?;
+            limits::run(*a)
+        }
         Command::Order(a) => order::run(*a),
         Command::Table(a) => order::table(*a),
         Command::Plot(a) => plot::run(*a),
@@ -151,6 +182,34 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Completions(a) => shell::completions(a),
         Command::Man(a) => shell::man(a),
     }
+}
+
+/// `--dt` and `--damping-tol` of `teq limits` where its equation has no figure they set: the
+/// damping figures need an oscillating mode, the transient growth (also at `--dt`) a small
+/// linear system.
+fn limits_unused(a: &limits::LimitsArgs) -> anyhow::Result<()> {
+    let (dt, tol) = (a.dt.is_some(), explicit("damping_tol"));
+    if !(dt || tol) {
+        return Ok(());
+    }
+    let eq = a.equation.resolve()?;
+    let fe = Method::from_name("forward-euler", &MethodOptions::default())?;
+    let an = crate::analysis::limits::Analyzer::new(&fe, &eq);
+    let oscillates = an.modes().iter().any(|m| m.kind.oscillates());
+    let why = format!(
+        "by teq limits on equation '{}': it has no oscillating mode",
+        eq.name()
+    );
+    if tol && !oscillates {
+        return Err(unused("--damping-tol", a.damping_tol, &why).into());
+    }
+    if let Some(dt) = a.dt
+        && !oscillates
+        && !an.has_full_map()
+    {
+        return Err(unused("--dt", dt, &why).into());
+    }
+    Ok(())
 }
 
 /// `-m` and the options that shape a method.
