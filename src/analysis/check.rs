@@ -158,6 +158,75 @@ pub struct Case {
     pub amplitude_loss_per_second: Option<f64>,
     pub period_error: Option<f64>,
     pub no_overshoot: bool,
+    /// Every field given: its name, its line and its value as written.
+    pub fields: Vec<Field>,
+}
+
+/// A field of a case as written in its file.
+#[derive(Clone, Debug)]
+pub struct Field {
+    pub name: String,
+    pub line: usize,
+    pub text: String,
+}
+
+/// The fields a check reads beyond the method and the equation; any other of these is unused.
+const CHECK_FIELDS: [(&str, &[Quantity]); 5] = [
+    ("t_end", &[Quantity::OrderX, Quantity::OrderV]),
+    ("fps", &[Quantity::SubstepsPerFrame, Quantity::KMax]),
+    ("amplitude_loss_per_second", &[Quantity::SubstepsPerFrame]),
+    ("period_error", &[Quantity::SubstepsPerFrame]),
+    ("no_overshoot", &[Quantity::SubstepsPerFrame]),
+];
+
+/// A case-file field named by the flag the library's error gives (`--t-end` is `t_end`).
+fn field_of_flag(arg: &str) -> Option<String> {
+    let long = arg.split('/').find_map(|p| p.strip_prefix("--"))?;
+    Some(match long {
+        "methods" => "method".to_string(),
+        "amplitude-loss" => "amplitude_loss_per_second".to_string(),
+        other => other.replace('-', "_"),
+    })
+}
+
+impl Case {
+    fn field(&self, name: &str) -> Option<&Field> {
+        self.fields.iter().find(|f| f.name == name)
+    }
+
+    /// An error of measuring this case, told in the terms of its file: the field's line, its
+    /// name and its value as written, when the error is about one of its fields.
+    fn restate(&self, e: Error) -> Error {
+        let at = |f: &Field, message: String| Error::CaseFile {
+            file: self.file.clone(),
+            line: f.line,
+            field: f.name.clone(),
+            message,
+        };
+        let field = match &e {
+            Error::InvalidArgument { arg, .. } => field_of_flag(arg),
+            Error::UnknownMethod { .. } | Error::Tableau { .. } => Some("method".into()),
+            Error::UnknownEquation { .. } => Some("equation".into()),
+            _ => None,
+        };
+        match (field.as_deref().and_then(|n| self.field(n)), e) {
+            (Some(f), Error::InvalidArgument { value, allowed, .. }) => {
+                let value = if f.text.contains(value.as_str()) {
+                    value
+                } else {
+                    f.text.clone()
+                };
+                at(f, format!("invalid value '{value}': {allowed}"))
+            }
+            (Some(f), e) => at(f, e.to_string()),
+            (None, e) => Error::CaseFile {
+                file: self.file.clone(),
+                line: self.line,
+                field: self.name.clone(),
+                message: e.to_string(),
+            },
+        }
+    }
 }
 
 /// A case's outcome.
@@ -210,6 +279,32 @@ impl Reader<'_> {
             field: field.to_string(),
             message: message.into(),
         }
+    }
+
+    /// The line of a field's value (the case's line when it has no span).
+    fn line_of(&self, item: &Item) -> usize {
+        item.span()
+            .map(|s| line_of(self.text, s.start))
+            .unwrap_or(self.line)
+    }
+
+    /// A number > 0 and finite.
+    fn positive(&self, field: &str, what: &str) -> Result<Option<f64>> {
+        let v = self.number(field)?;
+        if let Some(x) = v
+            && !(x.is_finite() && x > 0.0)
+        {
+            return Err(self.err(
+                field,
+                self.item(field),
+                format!(
+                    "is {}: {what} must be finite and > 0",
+                    self.item(field)
+                        .map_or(x.to_string(), |i| i.to_string().trim().to_string())
+                ),
+            ));
+        }
+        Ok(v)
     }
 
     fn item(&self, field: &str) -> Option<&Item> {
@@ -333,6 +428,7 @@ const FIELDS: [&str; 27] = [
 ];
 
 fn read_case(r: &Reader) -> Result<Case> {
+    let mut fields = Vec::new();
     for (key, item) in r.table.iter() {
         if !FIELDS.contains(&key) {
             return Err(r.err(
@@ -341,6 +437,14 @@ fn read_case(r: &Reader) -> Result<Case> {
                 format!("is not a case field; the fields are {}", FIELDS.join(", ")),
             ));
         }
+        fields.push(Field {
+            name: key.to_string(),
+            line: r.line_of(item),
+            text: match item.as_str() {
+                Some(s) => s.to_string(),
+                None => item.to_string().trim().to_string(),
+            },
+        });
     }
     let name = r.required("name")?;
     let method = r.required("method")?;
@@ -359,6 +463,25 @@ fn read_case(r: &Reader) -> Result<Case> {
                 ),
             )
         })?;
+    for (field, checks) in CHECK_FIELDS {
+        if let Some(i) = r.item(field)
+            && !checks.contains(&check)
+        {
+            return Err(r.err(
+                field,
+                Some(i),
+                format!(
+                    "'{}' is not used by check '{check_word}' (it is read by {})",
+                    i.to_string().trim(),
+                    checks
+                        .iter()
+                        .map(|q| q.word())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            ));
+        }
+    }
     let equation = r.string("equation")?;
     if equation.is_none() && !matches!(check, Quantity::Ssp | Quantity::KMax) {
         return Err(r.err(
@@ -512,10 +635,11 @@ fn read_case(r: &Reader) -> Result<Case> {
         expect,
         tol,
         t_end,
-        fps: r.finite("fps")?,
-        amplitude_loss_per_second: r.finite("amplitude_loss_per_second")?,
-        period_error: r.finite("period_error")?,
+        fps: r.positive("fps", "a frame rate")?,
+        amplitude_loss_per_second: r.positive("amplitude_loss_per_second", "a fraction")?,
+        period_error: r.positive("period_error", "a fraction")?,
         no_overshoot: r.bool("no_overshoot")?.unwrap_or(false),
+        fields,
     })
 }
 
@@ -658,7 +782,16 @@ pub fn measure(c: &Case) -> Result<Expect> {
         Quantity::OrderX | Quantity::OrderV => {
             let t = c.t_end.unwrap_or_else(|| eq.default_t_end());
             let r = eq.rate().unwrap_or(1.0);
-            let res = order_one(&m, &eq, t, &step_counts(t, 1e-3 / r, 0.3 / r, 14)?)?;
+            // The steps follow from the end time: with `t_end` given, it is the field at fault.
+            let steps = step_counts(t, 1e-3 / r, 0.3 / r, 14).map_err(|e| match c.t_end {
+                Some(t) => Error::invalid(
+                    "--t-end",
+                    t,
+                    format!("an end time whose order study has steps: {e}"),
+                ),
+                None => e,
+            })?;
+            let res = order_one(&m, &eq, t, &steps)?;
             let fit = if c.check == Quantity::OrderX {
                 Some(&res.x)
             } else {
@@ -709,12 +842,7 @@ pub fn measure(c: &Case) -> Result<Expect> {
 
 /// Run one case. An error (a method that does not apply, a bad parameter) names the case.
 pub fn run_case(c: &Case) -> Result<Outcome> {
-    let measured = measure(c).map_err(|e| Error::CaseFile {
-        file: c.file.clone(),
-        line: c.line,
-        field: c.name.clone(),
-        message: e.to_string(),
-    })?;
+    let measured = measure(c).map_err(|e| c.restate(e))?;
     let passed = match (&c.expect, &measured) {
         (Expect::Number(e), Expect::Number(g)) if c.check.absolute() => (g - e).abs() <= c.tol,
         (Expect::Number(e), Expect::Number(g)) => (g - e).abs() <= c.tol * e.abs(),
