@@ -9,7 +9,6 @@ use serde::Deserialize;
 use super::{EquationArgs, MethodArgs, OutputArgs};
 use crate::Error;
 use crate::analysis::advise::{Constraints, advise};
-use crate::equations::AnyEquation;
 
 #[derive(Debug, Args)]
 pub struct AdviseArgs {
@@ -70,7 +69,7 @@ pub struct SceneEquation {
     pub mass: Option<String>,
     pub stiffness: Option<String>,
     pub damping: Option<String>,
-    pub rayleigh: Option<[f64; 2]>,
+    pub rayleigh: Option<Vec<f64>>,
     pub jacobian: Option<String>,
     pub k: Option<f64>,
     pub d: Option<f64>,
@@ -86,10 +85,159 @@ pub struct Tolerances {
     pub no_overshoot: Option<bool>,
 }
 
-fn load_scene(path: &Path) -> crate::Result<Scene> {
+/// A scene file read: its fields, and its text for the lines of errors.
+struct SceneFile {
+    label: String,
+    text: String,
+    scene: Scene,
+}
+
+fn load_scene(path: &Path) -> crate::Result<SceneFile> {
     let err = |m: String| Error::invalid("--scene", path.display(), m);
     let text = std::fs::read_to_string(path).map_err(|e| err(e.to_string()))?;
-    toml::from_str(&text).map_err(|e| err(e.to_string().trim_end().to_string()))
+    let scene = toml::from_str(&text).map_err(|e| err(e.to_string().trim_end().to_string()))?;
+    Ok(SceneFile {
+        label: path.display().to_string(),
+        text,
+        scene,
+    })
+}
+
+impl SceneFile {
+    /// Where a field's value (`fps`, `equation.k`, `tolerances.period_error`) is in the text.
+    fn span(&self, field: &str) -> Option<std::ops::Range<usize>> {
+        let doc = self.text.parse::<toml_edit::Document<String>>().ok()?;
+        let mut item = doc.as_table().get(field.split('.').next()?)?;
+        for key in field.split('.').skip(1) {
+            item = item.get(key)?;
+        }
+        item.span()
+    }
+
+    /// The line of a field, else 1.
+    fn line(&self, field: &str) -> usize {
+        self.span(field)
+            .map(|s| {
+                self.text[..s.start.min(self.text.len())]
+                    .matches('\n')
+                    .count()
+                    + 1
+            })
+            .unwrap_or(1)
+    }
+
+    /// A field's value as written.
+    fn written(&self, field: &str) -> String {
+        self.span(field)
+            .and_then(|s| self.text.get(s))
+            .map(|t| t.trim().to_string())
+            .unwrap_or_default()
+    }
+
+    /// An error about one field of the scene: its file, line and name.
+    fn err(&self, field: &str, message: impl Into<String>) -> Error {
+        Error::CaseFile {
+            file: self.label.clone(),
+            line: self.line(field),
+            field: field.to_string(),
+            message: message.into(),
+        }
+    }
+
+    /// Every number of the scene within its range.
+    fn validate(&self) -> crate::Result<()> {
+        let s = &self.scene;
+        let t = s.tolerances.as_ref();
+        // (field, value, whether zero is allowed, what is allowed)
+        let ranges: [(&str, Option<f64>, bool, &str); 7] = [
+            ("fps", s.fps, false, "a finite frame rate > 0"),
+            ("stiffest_k", s.stiffest_k, false, "a finite stiffness > 0"),
+            ("largest_d", s.largest_d, true, "a finite damping >= 0"),
+            ("visible_k", s.visible_k, false, "a finite stiffness > 0"),
+            ("visible_d", s.visible_d, true, "a finite damping >= 0"),
+            (
+                "tolerances.amplitude_loss_per_second",
+                t.and_then(|t| t.amplitude_loss_per_second),
+                false,
+                "a fraction > 0",
+            ),
+            (
+                "tolerances.period_error",
+                t.and_then(|t| t.period_error),
+                false,
+                "a fraction > 0",
+            ),
+        ];
+        for (field, v, zero, allowed) in ranges {
+            if let Some(v) = v
+                && !(v.is_finite() && (v > 0.0 || (zero && v == 0.0)))
+            {
+                let v = self.written(field);
+                return Err(self.err(field, format!("is {v}: give {allowed}")));
+            }
+        }
+        if let Some(g) = s.gravity
+            && !g.is_finite()
+        {
+            let g = self.written("gravity");
+            return Err(self.err("gravity", format!("is {g}: give a finite acceleration")));
+        }
+        if let Some(r) = s.equation.as_ref().and_then(|e| e.rayleigh.as_ref())
+            && r.len() != 2
+        {
+            return Err(self.err(
+                "equation.rayleigh",
+                format!("has {} numbers: give two, [alpha, beta]", r.len()),
+            ));
+        }
+        if s.equation.is_some() {
+            for (field, v) in [
+                ("stiffest_k", s.stiffest_k),
+                ("largest_d", s.largest_d),
+                ("visible_k", s.visible_k),
+                ("visible_d", s.visible_d),
+            ] {
+                if v.is_some() {
+                    return Err(self.err(
+                        field,
+                        "is not used: the scene's [equation] gives its modes (give either \
+                         [equation] or the extremes stiffest_k, largest_d, visible_k, visible_d)",
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// An error from resolving the scene's equation or methods, told as the field it came from.
+    fn restate(&self, e: Error) -> Error {
+        let from_equation = self.scene.equation.is_some();
+        let field = match &e {
+            Error::InvalidArgument { arg, .. } => {
+                let long = arg.split('/').find_map(|p| p.strip_prefix("--"));
+                match long {
+                    Some("scene") | None => return e,
+                    // The extremes become a two-mode system: K from stiffest_k and visible_k,
+                    // D from largest_d and visible_d.
+                    Some("stiffness") if !from_equation => "stiffest_k".to_string(),
+                    Some("damping") if !from_equation => "largest_d".to_string(),
+                    Some(l) if from_equation => format!("equation.{l}"),
+                    Some(l) => l.to_string(),
+                }
+            }
+            Error::UnknownEquation { .. } => "equation.name".to_string(),
+            Error::UnknownMethod { .. } | Error::Tableau { .. } => "methods".to_string(),
+            Error::Input(_) if from_equation => "equation".to_string(),
+            _ => return e,
+        };
+        let message = match e {
+            Error::InvalidArgument { value, allowed, .. } => {
+                format!("invalid value '{value}': {allowed}")
+            }
+            other => other.to_string(),
+        };
+        self.err(&field, message)
+    }
 }
 
 /// A matrix path in a scene file is relative to the file.
@@ -104,7 +252,12 @@ fn relative(dir: &Path, v: &Option<String>) -> Option<String> {
     })
 }
 
-fn scene_equation(scene: &Scene, dir: &Path, base: &EquationArgs) -> crate::Result<EquationArgs> {
+fn scene_equation(
+    scene: &Scene,
+    file: &Path,
+    dir: &Path,
+    base: &EquationArgs,
+) -> crate::Result<EquationArgs> {
     let mut e = base.clone();
     if let Some(se) = &scene.equation {
         e.equation = se.name.clone();
@@ -112,7 +265,12 @@ fn scene_equation(scene: &Scene, dir: &Path, base: &EquationArgs) -> crate::Resu
         e.stiffness = relative(dir, &se.stiffness);
         e.damping = relative(dir, &se.damping);
         e.jacobian = relative(dir, &se.jacobian);
-        e.rayleigh = se.rayleigh.map(|[a, b]| format!("{a},{b}"));
+        e.rayleigh = se.rayleigh.as_ref().map(|r| {
+            r.iter()
+                .map(|v| v.to_string())
+                .collect::<Vec<_>>()
+                .join(",")
+        });
         e.k = se.k;
         e.d = se.d;
         e.x0 = se.x0.clone();
@@ -122,8 +280,9 @@ fn scene_equation(scene: &Scene, dir: &Path, base: &EquationArgs) -> crate::Resu
     let Some(k) = scene.stiffest_k else {
         return Err(Error::invalid(
             "--scene",
-            "a scene without [equation] or stiffest_k",
-            "an [equation] table, or stiffest_k (with largest_d, visible_k, visible_d)",
+            file.display(),
+            "a scene with an [equation] table, or stiffest_k (with largest_d, visible_k, \
+             visible_d); this one has neither",
         ));
     };
     // The scene's extremes as two decoupled modes: the stiffest spring with the largest
@@ -136,30 +295,75 @@ fn scene_equation(scene: &Scene, dir: &Path, base: &EquationArgs) -> crate::Resu
     Ok(e)
 }
 
+/// The equation flags (argument id, long name), which a scene file replaces: given with
+/// `--scene`, they are unused.
+const EQUATION_FLAGS: [&str; 13] = [
+    "equation",
+    "lambda",
+    "g",
+    "k",
+    "d",
+    "c",
+    "x0",
+    "v0",
+    "jacobian",
+    "mass",
+    "stiffness",
+    "damping",
+    "rayleigh",
+];
+
 pub fn run(a: AdviseArgs) -> anyhow::Result<ExitCode> {
-    let (scene, dir) = match &a.scene {
-        Some(p) => (
-            load_scene(p)?,
-            p.parent().unwrap_or(Path::new("")).to_path_buf(),
-        ),
-        None => (Scene::default(), PathBuf::new()),
-    };
-    let equation: AnyEquation = if a.scene.is_some() {
-        scene_equation(&scene, &dir, &a.equation)?.resolve()?
-    } else {
-        a.equation.resolve()?
-    };
-    let mut margs = a.methods.clone();
-    if margs.methods.is_none() {
-        margs.methods = scene.methods.clone();
+    if let Some(g) = a.gravity
+        && !g.is_finite()
+    {
+        return Err(Error::invalid("--gravity", g, "a finite acceleration").into());
     }
-    let methods = margs.resolve(Some(&equation))?;
-    let t = scene.tolerances.unwrap_or_default();
+    let no_scene = Scene::default();
+    let scene_file;
+    let (scene, equation, methods) = match &a.scene {
+        None => {
+            let equation = a.equation.resolve()?;
+            let methods = a.methods.resolve(Some(&equation))?;
+            (&no_scene, equation, methods)
+        }
+        Some(p) => {
+            let f = load_scene(p)?;
+            f.validate()?;
+            if let Some(id) = EQUATION_FLAGS.iter().find(|id| super::explicit(id)) {
+                let given = super::Given::from_env();
+                return Err(super::unused(
+                    &given.flag(id),
+                    given.value(id).unwrap_or_default(),
+                    "with --scene: the scene file gives the equation",
+                )
+                .into());
+            }
+            let dir = p.parent().unwrap_or(Path::new(""));
+            let equation = scene_equation(&f.scene, p, dir, &a.equation)
+                .and_then(|e| e.resolve())
+                .map_err(|e| f.restate(e))?;
+            let mut margs = a.methods.clone();
+            let from_scene = margs.methods.is_none() && f.scene.methods.is_some();
+            if margs.methods.is_none() {
+                margs.methods = f.scene.methods.clone();
+            }
+            let methods = margs
+                .resolve(Some(&equation))
+                .map_err(|e| if from_scene { f.restate(e) } else { e })?;
+            // Kept for the constraints below.
+            scene_file = f;
+            (&scene_file.scene, equation, methods)
+        }
+    };
+    let t = scene.tolerances.as_ref();
     let c = Constraints {
         fps: a.fps.or(scene.fps).unwrap_or(60.0),
-        amplitude_loss_per_second: a.amplitude_loss.or(t.amplitude_loss_per_second),
-        period_error: a.period_error.or(t.period_error),
-        no_overshoot: a.no_overshoot || t.no_overshoot.unwrap_or(false),
+        amplitude_loss_per_second: a
+            .amplitude_loss
+            .or(t.and_then(|t| t.amplitude_loss_per_second)),
+        period_error: a.period_error.or(t.and_then(|t| t.period_error)),
+        no_overshoot: a.no_overshoot || t.and_then(|t| t.no_overshoot).unwrap_or(false),
         gravity: a.gravity.or(scene.gravity),
     };
     for (arg, v) in [
