@@ -661,7 +661,8 @@ const BANNER: &str =
     "'%%MatrixMarket matrix <coordinate|array> <real|integer> <general|symmetric|skew-symmetric>'";
 
 /// Checks the banner; returns whether the file is `coordinate`, and its symmetry.
-fn parse_banner(ctx: Ctx, line: &str) -> Result<(bool, Symmetry), InputError> {
+/// The banner's format (`coordinate`?), symmetry and whether its field is `integer`.
+fn parse_banner(ctx: Ctx, line: &str) -> Result<(bool, Symmetry, bool), InputError> {
     let l1 = Some(1);
     let words: Vec<String> = line
         .split_ascii_whitespace()
@@ -706,6 +707,7 @@ fn parse_banner(ctx: Ctx, line: &str) -> Result<(bool, Symmetry), InputError> {
                     quote(format)
                 ),
             };
+            let integer = field == "integer";
             match field {
                 "real" | "integer" => {}
                 "complex" => bail!(
@@ -741,7 +743,7 @@ fn parse_banner(ctx: Ctx, line: &str) -> Result<(bool, Symmetry), InputError> {
                     quote(symmetry)
                 ),
             };
-            Ok((coordinate, symmetry))
+            Ok((coordinate, symmetry, integer))
         }
         _ => bail!(ctx, l1, "incomplete banner {q}; expected {BANNER}"),
     }
@@ -834,7 +836,7 @@ fn parse_index(ctx: Ctx, ln: usize, tok: &str, name: &str) -> Result<usize, Inpu
 /// * Line 1 is the banner `%%MatrixMarket matrix <coordinate|array>
 ///   <real|integer|pattern|complex> <general|symmetric|skew-symmetric|hermitian>`,
 ///   keywords case-insensitive. `pattern`, `complex` and `hermitian` are
-///   rejected. `integer` values are read as `f64` (non-integral ones too).
+///   rejected. `integer` values must be integers (optionally signed), read as `f64`.
 /// * Comment lines (starting with `%`) and blank lines may appear anywhere
 ///   after the banner. The first other line is the size line.
 /// * `coordinate`, read into [`MatrixData::Sparse`]: the size line is
@@ -864,7 +866,19 @@ pub fn parse_matrix_market(
         last: 1,
     };
     let banner = lines.inner.next().map_or("", |(_, l)| l.trim());
-    let (coordinate, sym) = parse_banner(ctx, banner)?;
+    let (coordinate, sym, integer) = parse_banner(ctx, banner)?;
+    // An `integer` field holds integers: a value such as 1.5 is a malformed file, not a
+    // real number to read.
+    let number = |tok: &str| {
+        let digits = tok.strip_prefix(['+', '-']).unwrap_or(tok);
+        if integer && (digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit())) {
+            return Err(format!(
+                "{} is not an integer, as the banner's 'integer' field requires",
+                quote(tok)
+            ));
+        }
+        number(tok)
+    };
     let Some((size_ln, size_line)) = lines.next_data() else {
         let form = if coordinate {
             "rows columns entries"
@@ -1374,6 +1388,8 @@ mod tests {
             ("array real symmetric", "3 3\n1\n2\n3\n4\n5\n", 7, "n(n+1)/2 = 6 values, but the file has 5"),
             ("array real symmetric", "2 2\n1\n2\n3\n4\n", 6, "n(n+1)/2 = 3 values"),
             ("array real skew-symmetric", "2 2\n1\n2\n", 4, "n(n-1)/2 = 1 values; this is value 2"),
+            ("coordinate integer general", "1 1 1\n1 1 1.5\n", 3, "'1.5' is not an integer"),
+            ("array integer general", "1 1\n2e0\n", 3, "'2e0' is not an integer"),
         ]);
     }
 
