@@ -266,43 +266,32 @@ cases! {
     sweep_points_past_u64: ["sweep", "--points", "18446744073709551616"] => USAGE, ["--points", "'18446744073709551616'"];
 
     // ------------------------------------------------------------------------ -m, --beta ---
-    #[ignore = "FLAG: unknown name, the message does not name -m or -e"]
     sweep_unknown_method: ["sweep", "-m", "xnotesx"] => USAGE, ["-m", "'xnotesx'"];
     sweep_empty_method_list: ["sweep", "-m", ""] => USAGE, ["--methods", "''"];
     sweep_empty_method_entry: ["sweep", "-m", "fe,,rk4"] => USAGE, ["--methods", "'fe,,rk4'"];
     sweep_trailing_comma_method: ["sweep", "-m", "fe,"] => USAGE, ["--methods", "'fe,'"];
-    #[ignore = "FLAG: unknown name, the message does not name -m or -e"]
     sweep_method_typo: ["sweep", "-m", "rk5"] => USAGE, ["-m", "'rk5'", "rk4"];
-    #[ignore = "FLAG: unknown name, the message does not name -m or -e"]
     sweep_unknown_method_after_tableau: ["sweep", "-m", "tableau:@/t_ok.toml,xnotesx"] => USAGE, ["-m", "'xnotesx'"];
-    #[ignore = "FLAG: unknown name, the message does not name -m or -e"]
     tableau_empty_path: ["sweep", "-m", "tableau:"] => USAGE, ["-m", "tableau:"];
     tableau_missing_file: ["sweep", "-m", "tableau:@/missing.toml"] => USAGE, ["missing.toml"];
     tableau_is_directory: ["sweep", "-m", "tableau:@/t_dir.toml"] => USAGE, ["t_dir.toml"];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     sweep_beta_without_newmark: ["sweep", "--beta", "nan"] => USAGE, ["--beta", "'nan'"];
     sweep_gamma_without_newmark: ["sweep", "--gamma", "0.5"] => USAGE, ["--gamma", "'0.5'"];
     sweep_rk4_with_beta: ["sweep", "-m", "rk4", "--beta", "0.25"] => USAGE, ["--beta", "'0.25'"];
     newmark_beta_negative: ["sweep", "-m", "newmark", "--beta", "-1"] => USAGE, ["--beta", "'-1'"] not [UNEXPECTED];
     newmark_gamma_negative: ["sweep", "-m", "newmark", "--gamma", "-0.5"] => USAGE, ["--gamma", "'-0.5'"] not [UNEXPECTED];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     newmark_beta_nan: ["sweep", "-m", "newmark", "--beta", "nan"] => USAGE, ["--beta", "'nan'"];
     newmark_beta_inf: ["sweep", "-m", "newmark", "--beta", "inf"] => USAGE, ["--beta", "'inf'"];
     newmark_beta_word: ["sweep", "-m", "newmark", "--beta", "abc"] => USAGE, ["--beta", "'abc'"];
     newmark_beta_huge: ["sweep", "-m", "newmark", "--beta", "1e308"] => RUN_OR_BUDGET, [];
     newmark_gamma_huge: ["sweep", "-m", "newmark", "--gamma", "1e308"] => RUN_OR_BUDGET, [];
     limits_newmark_beta_huge: ["limits", "-m", "newmark", "--beta", "1e308"] => RUN_OR_BUDGET, [];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     table_beta_without_newmark: ["table", "--beta", "nan"] => USAGE, ["--beta", "'nan'"];
 
     // -------------------------------------------------------------- -e and its parameters ---
-    #[ignore = "FLAG: unknown name, the message does not name -m or -e"]
     unknown_equation: ["sweep", "-e", "nope"] => USAGE, ["-e", "'nope'"];
-    #[ignore = "FLAG: unknown name, the message does not name -m or -e"]
     empty_equation: ["sweep", "-e", ""] => USAGE, ["-e", "''"];
-    #[ignore = "FLAG: unknown name, the message does not name -m or -e"]
     equation_typo: ["sweep", "-e", "sprnig"] => USAGE, ["-e", "'sprnig'", "spring"];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     spring_takes_no_lambda: ["sweep", "--lambda", "-1"] => USAGE, ["--lambda", "'-1'"] not [UNEXPECTED];
     scalar_lambda_word: ["sweep", "-e", "scalar", "--lambda", "abc"] => USAGE, ["--lambda", "'abc'"];
     scalar_lambda_empty: ["sweep", "-e", "scalar", "--lambda", ""] => USAGE, ["--lambda", "''"];
@@ -319,9 +308,7 @@ cases! {
     spring_takes_no_d: ["sweep", "-e", "spring", "--d", "1"] => USAGE, ["--d", "'1'"];
     spring_takes_no_g: ["sweep", "-e", "spring", "--g", "1"] => USAGE, ["--g", "'1'"];
     spring_takes_no_c: ["sweep", "-e", "spring", "--c", "1"] => USAGE, ["--c", "'1'"];
-    #[ignore = "MATRIX: matrix described ('a 1 x 2 matrix'), not quoted or its file named"]
     spring_takes_no_jacobian: ["sweep", "-e", "spring", "--jacobian", "[[1]]"] => USAGE, ["--jacobian", "'[[1]]'"];
-    #[ignore = "MATRIX: matrix described ('a 1 x 2 matrix'), not quoted or its file named"]
     spring_takes_no_stiffness: ["sweep", "-e", "spring", "--stiffness", "[[1]]"] => USAGE, ["--stiffness", "'[[1]]'"];
     spring_takes_no_rayleigh: ["sweep", "-e", "spring", "--rayleigh", "1,1"] => USAGE, ["--rayleigh", "'1,1'"];
     damping_takes_no_k: ["sweep", "-e", "damping", "--k", "1"] => USAGE, ["--k", "'1'"];
@@ -329,7 +316,6 @@ cases! {
     drag_takes_no_d: ["sweep", "-e", "drag", "--d", "1"] => USAGE, ["--d", "'1'"];
     spring_k_zero: ["sweep", "--k", "0"] => USAGE, ["--k", "'0'"];
     spring_k_negative: ["sweep", "--k", "-1"] => USAGE, ["--k", "'-1'"] not [UNEXPECTED];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     spring_k_nan: ["sweep", "--k", "nan"] => USAGE, ["--k", "'nan'"];
     spring_k_inf: ["sweep", "--k", "inf"] => USAGE, ["--k", "'inf'"];
     spring_k_word: ["sweep", "--k", "abc"] => USAGE, ["--k", "'abc'"];
@@ -342,7 +328,6 @@ cases! {
     damping_d_huge: ["sweep", "-e", "damping", "--d", "1e300"] => RUN_OR_BUDGET, [];
     limits_damping_d_huge: ["limits", "-e", "damping", "--d", "1e300"] => RUN_OR_BUDGET, [];
     damping_d_negative: ["sweep", "-e", "damping", "--d", "-1"] => USAGE, ["--d", "'-1'"] not [UNEXPECTED];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     damping_d_nan: ["sweep", "-e", "damping", "--d", "nan"] => USAGE, ["--d", "'nan'"];
     oscillator_d_negative: ["sweep", "-e", "oscillator", "--d", "-1"] => USAGE, ["--d", "'-1'"];
     oscillator_extreme: ["sweep", "-e", "oscillator", "--k", "1e300", "--d", "1e-300"] => RUN_OR_BUDGET, [];
@@ -350,17 +335,13 @@ cases! {
     drag_c_negative: ["sweep", "-e", "drag", "--c", "-1"] => USAGE, ["--c", "'-1'"];
     drag_c_huge: ["sweep", "-e", "drag", "--c", "1e300"] => RUN_OR_BUDGET, [];
     constant_g_huge: ["sweep", "-e", "constant", "--g", "1e300"] => RUN_OR_BUDGET, [];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     constant_g_nan: ["sweep", "-e", "constant", "--g", "nan"] => USAGE, ["--g", "'nan'"];
     constant_g_negative_inf: ["sweep", "-e", "constant", "--g", "-inf"] => USAGE, ["--g", "'-inf'"];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     spring_x0_nan: ["sweep", "--x0", "nan"] => USAGE, ["--x0", "'nan'"];
     spring_x0_inf: ["sweep", "--x0", "inf"] => USAGE, ["--x0", "'inf'"];
     spring_x0_word: ["sweep", "--x0", "abc"] => USAGE, ["--x0", "'abc'"];
     spring_x0_empty: ["sweep", "--x0", ""] => USAGE, ["--x0", "''"];
-    #[ignore = "MATRIX: matrix described ('a 1 x 2 matrix'), not quoted or its file named"]
     spring_x0_vector: ["sweep", "--x0", "[1,2]"] => USAGE, ["--x0", "'[1,2]'"];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     spring_v0_nan: ["sweep", "--v0", "nan"] => USAGE, ["--v0", "'nan'"];
     spring_x0_huge: ["sweep", "--x0", "1e151"] => OK, [];
     spring_v0_huge: ["sweep", "--v0", "1e200"] => OK, [];
@@ -372,11 +353,9 @@ cases! {
     sweep_dt_zero_min: ["sweep", "--dt", "0:1"] => USAGE, ["--dt", "'0:1'"];
     sweep_dt_negative_min: ["sweep", "--dt", "-1:1"] => USAGE, ["--dt", "'-1:1'"] not [UNEXPECTED];
     sweep_dt_reversed: ["sweep", "--dt", "2:1"] => USAGE, ["--dt", "'2:1'"];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     sweep_dt_nan: ["sweep", "--dt", "nan:1"] => USAGE, ["--dt", "'nan:1'"];
     sweep_dt_inf: ["sweep", "--dt", "1:inf"] => USAGE, ["--dt", "'1:inf'"];
     sweep_dt_three_parts: ["sweep", "--dt", "1:2:3"] => USAGE, ["--dt", "'1:2:3'"];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     sweep_dt_negative: ["sweep", "--dt", "-0.1"] => USAGE, ["--dt", "'-0.1'"] not [UNEXPECTED];
     #[ignore = "STEPS: refused without a budget estimate or --max-steps, blaming --t-end/--dt"]
     sweep_dt_astronomical: ["sweep", "--dt", "1e-300:1e-299"] => BUDGET, [];
@@ -386,7 +365,6 @@ cases! {
     sweep_dt_huge: ["sweep", "--dt", "1e300"] => RUN_OR_BUDGET, [];
     sweep_t_end_negative: ["sweep", "--t-end", "-1"] => USAGE, ["--t-end", "'-1'"] not [UNEXPECTED];
     sweep_t_end_zero: ["sweep", "--t-end", "0"] => USAGE, ["--t-end", "'0'"];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     sweep_t_end_nan: ["sweep", "--t-end", "nan"] => USAGE, ["--t-end", "'nan'"];
     sweep_t_end_inf: ["sweep", "--t-end", "inf"] => USAGE, ["--t-end", "'inf'"];
     sweep_t_end_word: ["sweep", "--t-end", "abc"] => USAGE, ["--t-end", "'abc'"];
@@ -395,7 +373,6 @@ cases! {
     sweep_t_end_1e12: ["sweep", "--t-end", "1e12"] => BUDGET, [];
     sweep_periods_negative: ["sweep", "--periods", "-1"] => USAGE, ["--periods", "'-1'"] not [UNEXPECTED];
     sweep_periods_zero: ["sweep", "--periods", "0"] => USAGE, ["--periods", "'0'"];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     sweep_periods_nan: ["sweep", "--periods", "nan"] => USAGE, ["--periods", "'nan'"];
     #[ignore = "STEPS: refused without a budget estimate or --max-steps, blaming --t-end/--dt"]
     sweep_periods_astronomical: ["sweep", "--periods", "1e300"] => BUDGET, [];
@@ -425,17 +402,13 @@ cases! {
     // ------------------------------------------------------------------------- limits ---
     limits_dt_zero: ["limits", "--dt", "0"] => USAGE, ["--dt", "'0'"];
     limits_dt_negative: ["limits", "--dt", "-1"] => USAGE, ["--dt", "'-1'"] not [UNEXPECTED];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     limits_dt_nan: ["limits", "--dt", "nan"] => USAGE, ["--dt", "'nan'"];
     limits_dt_word: ["limits", "--dt", "abc"] => USAGE, ["--dt", "'abc'"];
     limits_damping_tol_zero: ["limits", "--damping-tol", "0"] => USAGE, ["--damping-tol", "'0'"];
     limits_damping_tol_one: ["limits", "--damping-tol", "1"] => USAGE, ["--damping-tol", "'1'"];
     limits_damping_tol_negative: ["limits", "--damping-tol", "-1"] => USAGE, ["--damping-tol", "'-1'"] not [UNEXPECTED];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     limits_damping_tol_nan: ["limits", "--damping-tol", "nan"] => USAGE, ["--damping-tol", "'nan'"];
-    #[ignore = "UNUSED: unused parameter silently accepted"]
     limits_dt_unused_on_damping: ["limits", "-e", "damping", "--dt", "0.5"] => USAGE, ["--dt", "'0.5'"];
-    #[ignore = "UNUSED: unused parameter silently accepted"]
     limits_damping_tol_unused_on_damping: ["limits", "-e", "damping", "--damping-tol", "0.1"] => USAGE, ["--damping-tol", "'0.1'"];
     #[ignore = "HANG: runs past 20 s, no work budget"]
     limits_implicit_1000_stages: ["limits", "-m", "tableau:@/t_implicit1000.toml", "-e", "damping"] => RUN_OR_BUDGET, [];
@@ -487,7 +460,6 @@ cases! {
     inline_nan: ["limits", "-e", "linear", "--jacobian", "[[nan]]"] => USAGE, ["--jacobian", "'nan'"];
     inline_inf: ["limits", "-e", "linear", "--jacobian", "[[inf]]"] => USAGE, ["--jacobian", "'inf'"];
     inline_overflow: ["limits", "-e", "linear", "--jacobian", "[[1e400]]"] => USAGE, ["--jacobian", "'1e400'"];
-    #[ignore = "MATRIX: matrix described ('a 1 x 2 matrix'), not quoted or its file named"]
     inline_not_square: ["limits", "-e", "linear", "--jacobian", "[[1,2]]"] => USAGE, ["--jacobian", "'[[1,2]]'"];
     inline_empty_list: ["limits", "-e", "linear", "--jacobian", "[]"] => USAGE, ["--jacobian", "'[]'"];
     inline_empty_row: ["limits", "-e", "linear", "--jacobian", "[[]]"] => USAGE, ["--jacobian", "'[[]]'"];
@@ -498,7 +470,6 @@ cases! {
     inline_flat_list: ["limits", "-e", "linear", "--jacobian", "[1,2]"] => USAGE, ["--jacobian", "'[1,2]'"];
     inline_empty_value: ["limits", "-e", "linear", "--jacobian", ""] => USAGE, ["--jacobian", "''"];
     inline_huge_entries: ["limits", "-e", "linear", "--jacobian", "[[1e308,1e308],[1e308,1e308]]"] => RUN_OR_BUDGET, [];
-    #[ignore = "MATRIX: matrix described ('a 1 x 2 matrix'), not quoted or its file named"]
     linear_x0_wrong_size: ["limits", "-e", "linear", "--jacobian", "[[0,1],[-1,0]]", "--x0", "[1,2,3]"] => USAGE, ["--x0", "'[1,2,3]'"];
     linear_takes_no_k: ["limits", "-e", "linear", "--jacobian", "[[0,1],[-1,0]]", "--k", "1"] => USAGE, ["--k", "'1'"];
     linear_partitioned_method: ["sweep", "-e", "linear", "--jacobian", "[[-1,100],[0,-1]]", "-m", "symplectic-euler"] => USAGE, ["symplectic-euler"];
@@ -508,30 +479,20 @@ cases! {
     sweep_linear_t_end_astronomical: ["sweep", "-e", "linear", "--jacobian", "[[0,1],[-1,0]]", "--t-end", "1e300"] => BUDGET, [];
 
     // --------------------------------------------------------- -e system: M, K, D, x0 ---
-    #[ignore = "MATRIX: matrix described ('a 1 x 2 matrix'), not quoted or its file named"]
     system_stiffness_not_symmetric: ["limits", "-e", "system", "--stiffness", "[[2,1],[-1,2]]"] => USAGE, ["--stiffness", "'[[2,1],[-1,2]]'"];
-    #[ignore = "MATRIX: matrix described ('a 1 x 2 matrix'), not quoted or its file named"]
     system_stiffness_negative: ["limits", "-e", "system", "--stiffness", "[[-1]]"] => USAGE, ["--stiffness", "'[[-1]]'"];
-    #[ignore = "MATRIX: matrix described ('a 1 x 2 matrix'), not quoted or its file named"]
     system_stiffness_not_square: ["limits", "-e", "system", "--stiffness", "[[1,2]]"] => USAGE, ["--stiffness", "'[[1,2]]'"];
-    #[ignore = "MATRIX: matrix described ('a 1 x 2 matrix'), not quoted or its file named"]
     system_mass_zero: ["limits", "-e", "system", "--stiffness", "[[1]]", "--mass", "[[0]]"] => USAGE, ["--mass", "'[[0]]'"];
-    #[ignore = "MATRIX: matrix described ('a 1 x 2 matrix'), not quoted or its file named"]
     system_mass_negative: ["limits", "-e", "system", "--stiffness", "[[1]]", "--mass", "[[-1]]"] => USAGE, ["--mass", "'[[-1]]'"];
-    #[ignore = "MATRIX: matrix described ('a 1 x 2 matrix'), not quoted or its file named"]
     system_mass_indefinite: ["limits", "-e", "system", "--stiffness", "[[2,-1],[-1,2]]", "--mass", "[[1,2],[2,1]]"] => USAGE, ["--mass", "'[[1,2],[2,1]]'"];
-    #[ignore = "MATRIX: matrix described ('a 1 x 2 matrix'), not quoted or its file named"]
     system_mass_wrong_size: ["limits", "-e", "system", "--stiffness", "[[2,-1],[-1,2]]", "--mass", "[[1,0,0],[0,1,0],[0,0,1]]"] => USAGE, ["--mass", "'[[1,0,0],[0,1,0],[0,0,1]]'"];
-    #[ignore = "MATRIX: matrix described ('a 1 x 2 matrix'), not quoted or its file named"]
     system_damping_wrong_size: ["limits", "-e", "system", "--stiffness", "[[2,-1],[-1,2]]", "--damping", "[[1]]"] => USAGE, ["--damping", "'[[1]]'"];
-    #[ignore = "MATRIX: matrix described ('a 1 x 2 matrix'), not quoted or its file named"]
     system_x0_wrong_size: ["limits", "-e", "system", "--stiffness", "[[2,-1],[-1,2]]", "--x0", "[1,2,3]"] => USAGE, ["--x0", "'[1,2,3]'"];
     system_x0_matrix: ["limits", "-e", "system", "--stiffness", "[[2,-1],[-1,2]]", "--x0", "[[1,2],[3,4]]"] => USAGE, ["--x0", "'[[1,2],[3,4]]'"];
     system_v0_nan: ["limits", "-e", "system", "--stiffness", "[[2,-1],[-1,2]]", "--v0", "[nan,1]"] => USAGE, ["--v0", "'nan'"];
     system_rayleigh_one_number: ["limits", "-e", "system", "--stiffness", "[[1]]", "--rayleigh", "1"] => USAGE, ["--rayleigh", "'1'"];
     system_rayleigh_three_numbers: ["limits", "-e", "system", "--stiffness", "[[1]]", "--rayleigh", "1,2,3"] => USAGE, ["--rayleigh", "'1,2,3'"];
     system_rayleigh_words: ["limits", "-e", "system", "--stiffness", "[[1]]", "--rayleigh", "a,b"] => USAGE, ["--rayleigh", "'a,b'"];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     system_rayleigh_nan: ["limits", "-e", "system", "--stiffness", "[[1]]", "--rayleigh", "nan,1"] => USAGE, ["--rayleigh", "'nan,1'"];
     system_rayleigh_negative: ["limits", "-e", "system", "--stiffness", "[[1]]", "--rayleigh", "-1,0"] => USAGE, ["--rayleigh", "'-1,0'"] not [UNEXPECTED];
     system_rayleigh_and_damping: ["limits", "-e", "system", "--stiffness", "[[1]]", "--rayleigh", "1,1", "--damping", "[[1]]"] => USAGE, ["--rayleigh", "--damping"];
@@ -548,19 +509,15 @@ cases! {
     csv_semicolons: ["limits", "-e", "system", "--stiffness", "@/k_semicolon.csv"] => USAGE, ["--stiffness", "k_semicolon.csv", "line 1"];
     csv_header_row: ["limits", "-e", "system", "--stiffness", "@/k_header.csv"] => USAGE, ["--stiffness", "k_header.csv", "line 1"];
     csv_trailing_comma: ["limits", "-e", "system", "--stiffness", "@/k_trailing.csv"] => USAGE, ["--stiffness", "k_trailing.csv", "line 1"];
-    #[ignore = "MATRIX: matrix described ('a 1 x 2 matrix'), not quoted or its file named"]
     csv_not_square: ["limits", "-e", "system", "--stiffness", "@/k_nonsquare.csv"] => USAGE, ["--stiffness", "k_nonsquare.csv"];
     csv_comments_only: ["limits", "-e", "system", "--stiffness", "@/k_comments.csv"] => USAGE, ["--stiffness", "k_comments.csv"];
-    #[ignore = "MATRIX: matrix described ('a 1 x 2 matrix'), not quoted or its file named"]
     csv_not_symmetric: ["limits", "-e", "system", "--stiffness", "@/k_nonsym.csv"] => USAGE, ["--stiffness", "k_nonsym.csv"];
-    #[ignore = "MATRIX: matrix described ('a 1 x 2 matrix'), not quoted or its file named"]
     csv_negative_definite: ["limits", "-e", "system", "--stiffness", "@/k_negdef.csv"] => USAGE, ["--stiffness", "k_negdef.csv"];
     csv_overflow: ["limits", "-e", "system", "--stiffness", "@/k_overflow.csv"] => USAGE, ["--stiffness", "k_overflow.csv", "'1e400'"];
     csv_binary: ["limits", "-e", "system", "--stiffness", "@/binary.csv"] => USAGE, ["--stiffness", "binary.csv"];
     csv_missing: ["limits", "-e", "system", "--stiffness", "@/missing.csv"] => USAGE, ["--stiffness", "missing.csv"];
     matrix_is_directory: ["limits", "-e", "system", "--stiffness", "@/emptydir"] => USAGE, ["--stiffness", "emptydir"];
     matrix_unknown_extension: ["limits", "-e", "system", "--stiffness", "@/k_ok.txt"] => USAGE, ["--stiffness", "k_ok.txt"];
-    #[ignore = "MATRIX: matrix described ('a 1 x 2 matrix'), not quoted or its file named"]
     vector_csv_wrong_size: ["limits", "-e", "system", "--stiffness", "@/k_ok.csv", "--x0", "@/x_three.csv"] => USAGE, ["--x0", "x_three.csv"];
     vector_csv_matrix: ["limits", "-e", "system", "--stiffness", "@/k_ok.csv", "--x0", "@/x_matrix.csv"] => USAGE, ["--x0", "x_matrix.csv"];
     vector_csv_missing: ["limits", "-e", "system", "--stiffness", "@/k_ok.csv", "--x0", "@/missing.csv"] => USAGE, ["--x0", "missing.csv"];
@@ -590,19 +547,15 @@ cases! {
     mtx_skew_diagonal: ["limits", "-e", "system", "--stiffness", "@/m_skewdiag.mtx"] => USAGE, ["m_skewdiag.mtx", "line 3"];
     mtx_symmetric_upper_entry: ["limits", "-e", "system", "--stiffness", "@/m_upper.mtx"] => USAGE, ["m_upper.mtx", "line 3"];
     mtx_array_too_few: ["limits", "-e", "system", "--stiffness", "@/m_array_few.mtx"] => USAGE, ["m_array_few.mtx"];
-    #[ignore = "ACCEPTED: invalid value in a file accepted"]
     mtx_integer_field_fraction: ["limits", "-e", "system", "--stiffness", "@/m_int_float.mtx"] => USAGE, ["m_int_float.mtx", "line 3", "'1.5'"];
     mtx_overflow_value: ["limits", "-e", "system", "--stiffness", "@/m_overflow.mtx"] => USAGE, ["m_overflow.mtx", "line 3", "'1e400'"];
-    #[ignore = "MATRIX: matrix described ('a 1 x 2 matrix'), not quoted or its file named"]
     mtx_not_symmetric: ["limits", "-e", "system", "--stiffness", "@/m_nonsym.mtx"] => USAGE, ["--stiffness", "m_nonsym.mtx"];
-    #[ignore = "MATRIX: matrix described ('a 1 x 2 matrix'), not quoted or its file named"]
     mtx_indefinite_mass: ["limits", "-e", "system", "--stiffness", "@/m_ok.mtx", "--mass", "@/m_indef.mtx"] => USAGE, ["--mass", "m_indef.mtx"];
     mtx_extra_field: ["limits", "-e", "system", "--stiffness", "@/m_extra.mtx"] => USAGE, ["m_extra.mtx", "line 3"];
     mtx_size_extra_field: ["limits", "-e", "system", "--stiffness", "@/m_sizeextra.mtx"] => USAGE, ["m_sizeextra.mtx", "line 2"];
     mtx_fractional_index: ["limits", "-e", "system", "--stiffness", "@/m_frac_index.mtx"] => USAGE, ["m_frac_index.mtx", "line 3", "'1.5'"];
     mtx_binary: ["limits", "-e", "system", "--stiffness", "@/binary.mtx"] => USAGE, ["--stiffness", "binary.mtx"];
     mtx_missing: ["limits", "-e", "system", "--stiffness", "@/missing.mtx"] => USAGE, ["--stiffness", "missing.mtx"];
-    #[ignore = "MATRIX: matrix described ('a 1 x 2 matrix'), not quoted or its file named"]
     vector_mtx_wrong_size: ["limits", "-e", "system", "--stiffness", "@/m_ok.mtx", "--x0", "@/x_3000.mtx"] => USAGE, ["--x0", "x_3000.mtx"];
 
     // -------------------------------------------------------------------------- order ---
@@ -612,7 +565,6 @@ cases! {
     order_points_u64_max: ["order", "--points", "18446744073709551615"] => REFUSED, ["--points", "'18446744073709551615'"];
     order_t_end_negative: ["order", "--t-end", "-1"] => USAGE, ["--t-end", "'-1'"] not [UNEXPECTED];
     order_t_end_zero: ["order", "--t-end", "0"] => USAGE, ["--t-end", "'0'"];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     order_t_end_nan: ["order", "--t-end", "nan"] => USAGE, ["--t-end", "'nan'"];
     #[ignore = "STEPS: refused without a budget estimate or --max-steps, blaming --t-end/--dt"]
     order_t_end_astronomical: ["order", "--t-end", "1e300"] => BUDGET, [];
@@ -626,7 +578,6 @@ cases! {
     order_constant_g_huge: ["order", "-e", "constant", "--g", "1e300"] => RUN_OR_BUDGET, [];
 
     // -------------------------------------------------------------------------- table ---
-    #[ignore = "FLAG: unknown name, the message does not name -m or -e"]
     table_unknown_method: ["table", "-m", "xnotesx"] => USAGE, ["-m", "'xnotesx'"];
     table_bad_format: ["table", "-f", "xml"] => USAGE, ["--format", "'xml'"];
     table_takes_no_equation: ["table", "-e", "spring"] => USAGE, ["-e"];
@@ -672,81 +623,58 @@ cases! {
     plot_region_points_u64_max: ["plot", "region", "-o", "@/x.png", "--points", "18446744073709551615"] => REFUSED, ["--points", "'18446744073709551615'"];
     plot_region_points_1e5: ["plot", "region", "-o", "@/x.png", "--points", "100000"] => REFUSED, ["--points", "'100000'"];
     plot_region_partitioned_on_scalar: ["plot", "region", "-o", "@/x.png", "-e", "scalar", "-m", "symplectic-euler"] => USAGE, ["symplectic-euler"];
-    #[ignore = "FLAG: unknown name, the message does not name -m or -e"]
     plot_unknown_method: ["plot", "trajectory", "-o", "@/x.png", "-m", "xnotesx"] => USAGE, ["-m", "'xnotesx'"];
 
     // ------------------------------------------------------------------ advise, scenes ---
     advise_scene_missing: ["advise", "--scene", "@/missing.toml"] => USAGE, ["--scene", "missing.toml"];
     advise_scene_directory: ["advise", "--scene", "@/s_dir.toml"] => USAGE, ["--scene", "s_dir.toml"];
-    #[ignore = "SCENE: file and field not named, reported as a flag"]
     advise_scene_empty: ["advise", "--scene", "@/empty.toml"] => USAGE, ["--scene", "empty.toml"];
     advise_scene_binary: ["advise", "--scene", "@/binary.toml"] => USAGE, ["--scene", "binary.toml"];
     advise_scene_syntax: ["advise", "--scene", "@/s_syntax.toml"] => USAGE, ["s_syntax.toml", "line 1"];
     advise_scene_unknown_field: ["advise", "--scene", "@/s_unknown.toml"] => USAGE, ["s_unknown.toml", "line 3", "colour"];
     advise_scene_fps_string: ["advise", "--scene", "@/s_fps_str.toml"] => USAGE, ["s_fps_str.toml", "line 1", "fps"];
-    #[ignore = "SCENE: file and field not named, reported as a flag"]
     advise_scene_fps_negative: ["advise", "--scene", "@/s_fps_neg.toml"] => USAGE, ["s_fps_neg.toml", "fps", "-60"];
-    #[ignore = "SCENE: file and field not named, reported as a flag"]
     advise_scene_fps_nan: ["advise", "--scene", "@/s_fps_nan.toml"] => USAGE, ["s_fps_nan.toml", "fps", "nan"];
-    #[ignore = "SCENE: file and field not named, reported as a flag"]
     advise_scene_fps_zero: ["advise", "--scene", "@/s_fps_zero.toml"] => USAGE, ["s_fps_zero.toml", "fps"];
     advise_scene_fps_huge: ["advise", "--scene", "@/s_fps_huge.toml"] => RUN_OR_BUDGET, [];
-    #[ignore = "SCENE: file and field not named, reported as a flag"]
     advise_scene_no_equation: ["advise", "--scene", "@/s_noeq.toml"] => USAGE, ["s_noeq.toml"];
-    #[ignore = "SCENE: file and field not named, reported as a flag"]
     advise_scene_k_negative: ["advise", "--scene", "@/s_k_neg.toml"] => USAGE, ["s_k_neg.toml", "stiffest_k"];
-    #[ignore = "SCENE: file and field not named, reported as a flag"]
     advise_scene_k_nan: ["advise", "--scene", "@/s_k_nan.toml"] => USAGE, ["s_k_nan.toml", "stiffest_k"];
-    #[ignore = "SCENE: file and field not named, reported as a flag"]
     advise_scene_k_inf: ["advise", "--scene", "@/s_k_inf.toml"] => USAGE, ["s_k_inf.toml", "stiffest_k"];
     advise_scene_k_huge: ["advise", "--scene", "@/s_k_huge.toml"] => RUN_OR_BUDGET, [];
     advise_scene_k_tiny: ["advise", "--scene", "@/s_k_tiny.toml"] => RUN_OR_BUDGET, [];
-    #[ignore = "ACCEPTED: invalid value in a file accepted"]
     advise_scene_d_negative: ["advise", "--scene", "@/s_d_neg.toml"] => USAGE, ["s_d_neg.toml", "largest_d"];
-    #[ignore = "SCENE: file and field not named, reported as a flag"]
     advise_scene_unknown_method: ["advise", "--scene", "@/s_methods_bad.toml"] => USAGE, ["s_methods_bad.toml", "'xnotesx'"];
     advise_scene_unknown_tolerance: ["advise", "--scene", "@/s_tol_unknown.toml"] => USAGE, ["s_tol_unknown.toml", "line 3", "loss"];
-    #[ignore = "SCENE: file and field not named, reported as a flag"]
     advise_scene_tolerance_negative: ["advise", "--scene", "@/s_tol_neg.toml"] => USAGE, ["s_tol_neg.toml", "amplitude_loss_per_second"];
     advise_scene_overshoot_string: ["advise", "--scene", "@/s_tol_bool.toml"] => USAGE, ["s_tol_bool.toml", "line 3", "no_overshoot"];
-    #[ignore = "SCENE: file and field not named, reported as a flag"]
     advise_scene_equation_typo: ["advise", "--scene", "@/s_eq_name.toml"] => USAGE, ["s_eq_name.toml", "'sprnig'"];
     advise_scene_equation_no_name: ["advise", "--scene", "@/s_eq_noname.toml"] => USAGE, ["s_eq_noname.toml", "name"];
     advise_scene_equation_integer_name: ["advise", "--scene", "@/s_eq_int_name.toml"] => USAGE, ["s_eq_int_name.toml", "line 2"];
     advise_scene_missing_matrix: ["advise", "--scene", "@/s_eq_missing_file.toml"] => USAGE, ["stiffness", "missing.mtx"];
     advise_scene_bad_matrix: ["advise", "--scene", "@/s_eq_bad_mtx.toml"] => USAGE, ["m_range.mtx", "line 3"];
-    #[ignore = "ACCEPTED: invalid value in a file accepted"]
     advise_scene_rayleigh_three: ["advise", "--scene", "@/s_eq_rayleigh3.toml"] => USAGE, ["s_eq_rayleigh3.toml", "rayleigh"];
     advise_scene_equation_unknown_field: ["advise", "--scene", "@/s_eq_unknown.toml"] => USAGE, ["s_eq_unknown.toml", "lambda"];
-    #[ignore = "SCENE: file and field not named, reported as a flag"]
     advise_scene_k_on_system: ["advise", "--scene", "@/s_eq_k_on_system.toml"] => USAGE, ["s_eq_k_on_system.toml", "k"];
-    #[ignore = "UNUSED: unused parameter silently accepted"]
     advise_scene_equation_and_extremes: ["advise", "--scene", "@/s_eq_and_k.toml"] => USAGE, ["s_eq_and_k.toml", "stiffest_k"];
-    #[ignore = "SCENE: file and field not named, reported as a flag"]
     advise_scene_gravity_nan: ["advise", "--scene", "@/s_gravity_nan.toml"] => USAGE, ["s_gravity_nan.toml", "gravity"];
     advise_scene_gravity_huge: ["advise", "--scene", "@/s_gravity_huge.toml"] => RUN_OR_BUDGET, [];
     advise_fps_zero: ["advise", "--fps", "0"] => USAGE, ["--fps", "'0'"];
     advise_fps_negative: ["advise", "--fps", "-1"] => USAGE, ["--fps", "'-1'"] not [UNEXPECTED];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     advise_fps_nan: ["advise", "--fps", "nan"] => USAGE, ["--fps", "'nan'"];
     advise_fps_tiny: ["advise", "--fps", "1e-300"] => RUN_OR_BUDGET, [];
     advise_amplitude_loss_negative: ["advise", "--amplitude-loss", "-1"] => USAGE, ["--amplitude-loss", "'-1'"] not [UNEXPECTED];
     advise_amplitude_loss_zero: ["advise", "--amplitude-loss", "0"] => USAGE, ["--amplitude-loss", "'0'"];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     advise_amplitude_loss_nan: ["advise", "--amplitude-loss", "nan"] => USAGE, ["--amplitude-loss", "'nan'"];
     advise_period_error_negative: ["advise", "--period-error", "-0.1"] => USAGE, ["--period-error", "'-0.1'"] not [UNEXPECTED];
-    #[ignore = "OTHERFLAG: names --g for --gravity"]
     advise_gravity_nan: ["advise", "--gravity", "nan"] => USAGE, ["--gravity", "'nan'"];
     advise_dt_zero: ["advise", "--dt", "0"] => USAGE, ["--dt", "'0'"];
     advise_dt_negative: ["advise", "--dt", "-1"] => USAGE, ["--dt", "'-1'"] not [UNEXPECTED];
-    #[ignore = "UNUSED: unused parameter silently accepted"]
     advise_scene_with_equation_flag: ["advise", "--scene", "@/s_ok.toml", "-e", "spring"] => USAGE, ["-e", "'spring'"];
     advise_scene_with_k_flag: ["advise", "--scene", "@/s_ok.toml", "--k", "5"] => USAGE, ["--k", "'5'"];
     advise_spring_k_huge: ["advise", "--k", "1e300"] => RUN_OR_BUDGET, [];
-    #[ignore = "MATRIX: matrix described ('a 1 x 2 matrix'), not quoted or its file named"]
     advise_system_negative_k: ["advise", "-e", "system", "--stiffness", "[[-1]]"] => USAGE, ["--stiffness", "'[[-1]]'"];
     advise_system_bad_mtx: ["advise", "-e", "system", "--stiffness", "@/m_range.mtx"] => USAGE, ["--stiffness", "m_range.mtx", "line 3"];
-    #[ignore = "FLAG: unknown name, the message does not name -m or -e"]
     advise_unknown_method: ["advise", "-m", "xnotesx"] => USAGE, ["-m", "'xnotesx'"];
     advise_beta_without_newmark: ["advise", "--beta", "0.3"] => USAGE, ["--beta", "'0.3'"];
 
@@ -770,20 +698,15 @@ cases! {
     check_expect_bool: ["check", "@/c_expbool.toml"] => USAGE, ["c_expbool.toml", "line 6: expect"];
     check_expect_missing: ["check", "@/c_expnone.toml"] => USAGE, ["c_expnone.toml", "expect"];
     check_unknown_field: ["check", "@/c_unknown.toml"] => USAGE, ["c_unknown.toml", "line 7: colour"];
-    #[ignore = "LINE: case-file error at line 1, not the field's line"]
     check_unused_k: ["check", "@/c_k_unused.toml"] => USAGE, ["c_k_unused.toml", "line 7: k"];
     check_d_nan: ["check", "@/c_d_nan.toml"] => USAGE, ["c_d_nan.toml", "line 7: d"];
     check_d_string: ["check", "@/c_d_str.toml"] => USAGE, ["c_d_str.toml", "line 7: d"];
     check_d_inf: ["check", "@/c_d_inf.toml"] => USAGE, ["c_d_inf.toml", "line 7: d"];
-    #[ignore = "LINE: case-file error at line 1, not the field's line"]
     check_beta_without_newmark: ["check", "@/c_beta.toml"] => USAGE, ["c_beta.toml", "line 7: beta"];
     check_x0_nan: ["check", "@/c_x0nan.toml"] => USAGE, ["c_x0nan.toml", "line 7: x0"];
     check_x0_array_with_string: ["check", "@/c_x0arr.toml"] => USAGE, ["c_x0arr.toml", "line 7: x0"];
-    #[ignore = "UNUSED: unused parameter silently accepted"]
     check_t_end_unused: ["check", "@/c_tend_on_stability.toml"] => USAGE, ["c_tend_on_stability.toml", "line 7: t_end"];
-    #[ignore = "UNUSED: unused parameter silently accepted"]
     check_fps_unused: ["check", "@/c_fps_unused.toml"] => USAGE, ["c_fps_unused.toml", "line 7: fps"];
-    #[ignore = "LINE: case-file error at line 1, not the field's line"]
     check_jacobian_unused: ["check", "@/c_jac_unused.toml"] => USAGE, ["c_jac_unused.toml", "line 7: jacobian"];
     check_duplicate_key: ["check", "@/c_dup.toml"] => USAGE, ["c_dup.toml", "line 7"];
     check_no_overshoot_string: ["check", "@/c_noovershoot_str.toml"] => USAGE, ["c_noovershoot_str.toml", "line 7: no_overshoot"];
@@ -792,7 +715,6 @@ cases! {
     check_t_end_nan: ["check", "@/c_tendnan.toml"] => USAGE, ["c_tendnan.toml", "line 7: t_end"];
     check_t_end_zero: ["check", "@/c_tendzero.toml"] => USAGE, ["c_tendzero.toml", "line 7: t_end"];
     check_t_end_string: ["check", "@/c_tendstr.toml"] => USAGE, ["c_tendstr.toml", "line 7: t_end"];
-    #[ignore = "LINE: case-file error at line 1, not the field's line"]
     check_t_end_astronomical: ["check", "@/c_tendhuge.toml"] => USAGE, ["c_tendhuge.toml", "line 7: t_end"];
     check_order_expect_inf: ["check", "@/c_order_inf.toml"] => USAGE, ["c_order_inf.toml", "line 6: expect"];
     check_order_expect_unconditional: ["check", "@/c_order_word.toml"] => USAGE, ["c_order_word.toml", "line 6: expect", "'unconditional'"];
@@ -803,25 +725,19 @@ cases! {
     check_no_check: ["check", "@/c_nocheck.toml"] => USAGE, ["c_nocheck.toml", "check"];
     check_unknown_check: ["check", "@/c_badcheck.toml"] => USAGE, ["c_badcheck.toml", "line 5: check", "'stabilty'"];
     check_integer_name: ["check", "@/c_nameint.toml"] => USAGE, ["c_nameint.toml", "line 2: name"];
-    #[ignore = "LINE: case-file error at line 1, not the field's line"]
     check_unknown_method: ["check", "@/c_badmethod.toml"] => USAGE, ["c_badmethod.toml", "line 3: method", "'xnotesx'"];
-    #[ignore = "LINE: case-file error at line 1, not the field's line"]
     check_unknown_equation: ["check", "@/c_badeq.toml"] => USAGE, ["c_badeq.toml", "line 4: equation", "'dampnig'"];
-    #[ignore = "LINE: case-file error at line 1, not the field's line"]
     check_tableau_missing: ["check", "@/c_tabmissing.toml"] => USAGE, ["c_tabmissing.toml", "line 3: method", "missing.toml"];
     check_tableau_nan: ["check", "@/c_tabnan.toml"] => USAGE, ["c_tabnan.toml", "t_nan.toml", "a[1][0]"];
     check_lambda_word: ["check", "@/c_lambdastr.toml"] => USAGE, ["c_lambdastr.toml", "line 5: lambda", "'abc'"];
     check_lambda_array: ["check", "@/c_lambdaarr.toml"] => USAGE, ["c_lambdaarr.toml", "line 5: lambda"];
     check_stiffness_missing_file: ["check", "@/c_kmissing.toml"] => USAGE, ["c_kmissing.toml", "line 5: stiffness", "missing.mtx"];
-    #[ignore = "LINE: case-file error at line 1, not the field's line"]
     check_stiffness_not_square: ["check", "@/c_knonsquare.toml"] => USAGE, ["c_knonsquare.toml", "line 5: stiffness", "[[1,2]]"];
     check_stiffness_out_of_range: ["check", "@/c_krange.toml"] => USAGE, ["c_krange.toml", "m_range.mtx", "line 3"];
     check_stiffness_integer: ["check", "@/c_kint.toml"] => USAGE, ["c_kint.toml", "line 5: stiffness"];
     check_beta_nan: ["check", "@/c_betanan.toml"] => USAGE, ["c_betanan.toml", "line 5: beta"];
     check_fps_nan: ["check", "@/c_fpsnan.toml"] => USAGE, ["c_fpsnan.toml", "line 7: fps"];
-    #[ignore = "LINE: case-file error at line 1, not the field's line"]
     check_fps_negative: ["check", "@/c_fpsneg.toml"] => USAGE, ["c_fpsneg.toml", "line 7: fps"];
-    #[ignore = "EXIT: malformed case value exits 1, not 2"]
     check_amplitude_loss_negative: ["check", "@/c_amplneg.toml"] => USAGE, ["c_amplneg.toml", "line 7: amplitude_loss_per_second"];
     check_top_level_key: ["check", "@/c_toplevel.toml"] => USAGE, ["c_toplevel.toml", "line 1: title"];
     check_single_case_table: ["check", "@/c_single_table.toml"] => USAGE, ["c_single_table.toml", "line 1: case"];
@@ -832,7 +748,6 @@ cases! {
     check_subtable: ["check", "@/c_subtable.toml"] => USAGE, ["c_subtable.toml", "sub"];
     check_directory_with_bad_file: ["check", "@/casedir"] => USAGE, ["b.toml", "line 7: tol"];
     check_good_and_missing: ["check", "@/c_ok.toml", "@/missing.toml"] => USAGE, ["missing.toml"];
-    #[ignore = "UNUSED: unused parameter silently accepted"]
     check_tol_without_baseline: ["check", "@/c_ok.toml", "--tol", "scaled=1e-6"] => USAGE, ["--tol", "'scaled=1e-6'"];
     check_bad_format: ["check", "-f", "xml", "@/c_ok.toml"] => USAGE, ["--format", "'xml'"];
     check_stdin_bad: ["sh", r#"exec "$0" check - < @/c_tolneg.toml"#] => USAGE, ["line 7: tol"];
@@ -847,7 +762,6 @@ cases! {
     baseline_no_command: ["check", "--baseline", "@/bl_nocommand.json"] => USAGE, ["--baseline", "bl_nocommand.json"];
     baseline_bad_command: ["check", "--baseline", "@/bl_badcmd.json"] => USAGE, ["--baseline", "bl_badcmd.json", "--bogus"];
     baseline_sweep_command: ["check", "--baseline", "@/bl_sweep.json"] => USAGE, ["--baseline", "bl_sweep.json"];
-    #[ignore = "SCENE: file and field not named, reported as a flag"]
     baseline_unknown_method: ["check", "--baseline", "@/bl_badmethod.json"] => USAGE, ["--baseline", "bl_badmethod.json", "'xnotesx'"];
     baseline_command_string: ["check", "--baseline", "@/bl_cmdstr.json"] => USAGE, ["--baseline", "bl_cmdstr.json"];
     baseline_command_numbers: ["check", "--baseline", "@/bl_cmdnum.json"] => USAGE, ["--baseline", "bl_cmdnum.json"];
@@ -857,23 +771,17 @@ cases! {
     baseline_tol_word: ["check", "--baseline", "@/bl_ok.json", "--tol", "a=b"] => USAGE, ["--tol", "'a=b'"];
     baseline_tol_negative: ["check", "--baseline", "@/bl_ok.json", "--tol", "a=-1"] => USAGE, ["--tol", "'a=-1'"] not [UNEXPECTED];
     baseline_tol_nan: ["check", "--baseline", "@/bl_ok.json", "--tol", "a=nan"] => USAGE, ["--tol", "'a=nan'"];
-    #[ignore = "UNUSED: unused parameter silently accepted"]
     baseline_tol_unknown_field: ["check", "--baseline", "@/bl_ok.json", "--tol", "nosuchfield=1"] => USAGE, ["--tol", "nosuchfield"];
     baseline_directory: ["check", "--baseline", "@/emptydir"] => USAGE, ["--baseline", "emptydir"];
 
     // --------------------------------------------------------------------------- work ---
-    #[ignore = "FLAG: unknown name, the message does not name -m or -e"]
     work_unknown_method: ["work", "-m", "xnotesx"] => USAGE, ["-m", "'xnotesx'"];
-    #[ignore = "FLAG: unknown name, the message does not name -m or -e"]
     work_unknown_equation: ["work", "-e", "nope"] => USAGE, ["-e", "'nope'"];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     work_beta_without_newmark: ["work", "--beta", "nan"] => USAGE, ["--beta", "'nan'"];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     work_spring_takes_no_lambda: ["work", "--lambda", "-1"] => USAGE, ["--lambda", "'-1'"] not [UNEXPECTED];
     work_damping_takes_no_k: ["work", "-e", "damping", "--k", "1"] => USAGE, ["--k", "'1'"];
     work_target_zero: ["work", "--target", "0"] => USAGE, ["--target", "'0'"];
     work_target_negative: ["work", "--target", "-1"] => USAGE, ["--target", "'-1'"] not [UNEXPECTED];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     work_target_nan: ["work", "--target", "nan"] => USAGE, ["--target", "'nan'"];
     work_target_inf: ["work", "--target", "inf"] => USAGE, ["--target", "'inf'"];
     work_target_word: ["work", "--target", "abc"] => USAGE, ["--target", "'abc'"];
@@ -888,7 +796,6 @@ cases! {
     work_points_u64_max: ["work", "--points", "18446744073709551615"] => REFUSED, ["--points", "'18446744073709551615'"];
     work_dt_reversed: ["work", "--dt", "1:0"] => USAGE, ["--dt", "'1:0'"];
     work_dt_zero_min: ["work", "--dt", "0:1"] => USAGE, ["--dt", "'0:1'"];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     work_dt_nan: ["work", "--dt", "nan"] => USAGE, ["--dt", "'nan'"];
     #[ignore = "STEPS: refused without a budget estimate or --max-steps, blaming --t-end/--dt"]
     work_dt_astronomical: ["work", "--dt", "1e-300:1e-299"] => BUDGET, [];
@@ -910,7 +817,6 @@ cases! {
     // ------------------------------------------------------------------ --max-steps ---
     sweep_max_steps_zero: ["sweep", "--max-steps", "0"] => USAGE, ["--max-steps", "'0'"];
     sweep_max_steps_negative: ["sweep", "--max-steps", "-1"] => USAGE, ["--max-steps", "'-1'"] not [UNEXPECTED];
-    #[ignore = "VALUE: value re-rendered (NaN, -1+0i), not quoted as given"]
     sweep_max_steps_nan: ["sweep", "--max-steps", "nan"] => USAGE, ["--max-steps", "'nan'"];
     sweep_max_steps_word: ["sweep", "--max-steps", "abc"] => USAGE, ["--max-steps", "'abc'"];
     sweep_max_steps_empty: ["sweep", "--max-steps", ""] => USAGE, ["--max-steps", "''"];
@@ -951,9 +857,7 @@ cases! {
 
     // ------------------------------------------------ -m all / notes on an equation ---
     notes_tableau_path_with_notes: ["sweep", "-m", "tableau:@/notes/t_ok.toml", "-e", "damping", "--points", "2"] => OK, [];
-    #[ignore = "MATRIX: matrix described ('a 1 x 2 matrix'), not quoted or its file named"]
     all_on_linear_bad_jacobian: ["sweep", "-m", "all", "-e", "linear", "--jacobian", "[[1,2]]"] => USAGE, ["--jacobian", "'[[1,2]]'"];
-    #[ignore = "FLAG: unknown name, the message does not name -m or -e"]
     sweep_unknown_method_in_list: ["sweep", "-m", "notes,xnotesx"] => USAGE, ["-m", "'xnotesx'"];
     order_unknown_method_case: ["order", "-m", "RK4,Xnotesx"] => USAGE, ["'Xnotesx'"];
     limits_scalar_lambda_zero: ["limits", "-e", "scalar", "--lambda", "0"] => RUN_OR_BUDGET, [];
