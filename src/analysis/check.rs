@@ -211,12 +211,15 @@ impl Case {
         };
         match (field.as_deref().and_then(|n| self.field(n)), e) {
             (Some(f), Error::InvalidArgument { value, allowed, .. }) => {
-                let value = if f.text.contains(value.as_str()) {
-                    value
+                // Quoted as written; a description (`a 1 x 2 matrix`) stays beside it.
+                let message = if f.text.contains(value.as_str()) {
+                    format!("invalid value '{value}': {allowed}")
+                } else if value.contains(' ') {
+                    format!("invalid value '{}': {value}: {allowed}", f.text)
                 } else {
-                    f.text.clone()
+                    format!("invalid value '{}': {allowed}", f.text)
                 };
-                at(f, format!("invalid value '{value}': {allowed}"))
+                at(f, message)
             }
             (Some(f), e) => at(f, e.to_string()),
             (None, e) => Error::CaseFile {

@@ -126,11 +126,12 @@ impl SceneFile {
             .unwrap_or(1)
     }
 
-    /// A field's value as written.
+    /// A field's value as written (a string without its quotes).
     fn written(&self, field: &str) -> String {
         self.span(field)
             .and_then(|s| self.text.get(s))
-            .map(|t| t.trim().to_string())
+            // A string without its TOML quotes.
+            .map(|t| t.trim().trim_matches(['"', '\'']).to_string())
             .unwrap_or_default()
     }
 
@@ -231,8 +232,16 @@ impl SceneFile {
             _ => return e,
         };
         let message = match e {
+            // Quoted as written in the file; a description of it stays beside it.
             Error::InvalidArgument { value, allowed, .. } => {
-                format!("invalid value '{value}': {allowed}")
+                let written = self.written(&field);
+                if written.is_empty() || written.contains(value.as_str()) {
+                    format!("invalid value '{value}': {allowed}")
+                } else if value.contains(' ') {
+                    format!("invalid value '{written}': {value}: {allowed}")
+                } else {
+                    format!("invalid value '{written}': {allowed}")
+                }
             }
             other => other.to_string(),
         };
