@@ -232,8 +232,12 @@ fn make_row(
     }
 }
 
-/// Rows computed in parallel per chunk, handed out in order.
-pub const CHUNK: usize = 64;
+/// Rows are computed in parallel a chunk at a time and handed out in order: a chunk closes
+/// at this much estimated work (step-evaluations, about 20 ms), so that slow rows stream out
+/// as they finish while cheap ones do not pay a synchronisation each...
+pub const CHUNK_WORK: f64 = 2e7;
+/// ...or at this many rows, which bounds the memory held (a few hundred bytes a row).
+pub const CHUNK_ROWS: usize = 4096;
 
 /// Run every method at every step of `grid`, in parallel across cores, and hand each row to
 /// `emit` in order (methods outer, steps inner).
@@ -255,10 +259,22 @@ pub fn sweep(
         let steps = steps_for(t_end, dt).expect("the plan checked the step counts");
         row(m, eq, dt, steps, timings)
     };
+    let work = |k: usize| {
+        let (m, dt) = (&methods[k / grid.len()], grid[k % grid.len()]);
+        super::budget::run_work(m, eq, steps_for(t_end, dt).unwrap_or(u64::MAX))
+    };
+    let threads = rayon::current_num_threads();
     let mut start = 0;
     while start < total {
         crate::cancel::check()?;
-        let end = (start + CHUNK).min(total);
+        let (mut end, mut chunk_work) = (start, 0.0);
+        while end < total
+            && end - start < CHUNK_ROWS
+            && (chunk_work < CHUNK_WORK || end - start < threads)
+        {
+            chunk_work += work(end);
+            end += 1;
+        }
         let rows = (start..end)
             .into_par_iter()
             .map(job)

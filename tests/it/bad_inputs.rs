@@ -71,11 +71,13 @@ fn report_file() -> PathBuf {
     Path::new(env!("CARGO_TARGET_TMPDIR")).join("bad_inputs.tsv")
 }
 
-/// The fixture folder, written once per test process.
+/// The fixture folder, written once per test process, in a folder of its own so that two test
+/// runs at once (two checkouts' CI, a developer's second terminal) never share one.
 fn dir() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
-        let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bad_inputs");
+        let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+            .join(format!("bad_inputs.{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).unwrap();
         write_fixtures(&d);
