@@ -287,19 +287,20 @@ pub struct EquationArgs {
         default_value = "spring"
     )]
     pub equation: String,
-    /// Eigenvalue of the scalar equation, real or complex (`-1`, `2i`, `-1+2i`).
+    /// Eigenvalue of the scalar equation, real or complex (`-1`, `2i`, `-1+2i`) [default: -1].
     #[arg(long, allow_hyphen_values = true, value_parser = scalar_parse_complex_arg)]
     pub lambda: Option<crate::equations::Complex<f64>>,
-    /// Constant acceleration g.
+    /// Constant acceleration g [default: -9.81].
     #[arg(long, allow_hyphen_values = true)]
     pub g: Option<f64>,
-    /// Stiffness K (acceleration per unit displacement).
+    /// Stiffness K (acceleration per unit displacement) [default: 1].
     #[arg(long, allow_hyphen_values = true)]
     pub k: Option<f64>,
-    /// Damping D (acceleration per unit velocity).
+    /// Damping D (acceleration per unit velocity) [default: 1 for damping, 0.2 for
+    /// oscillator].
     #[arg(long, allow_hyphen_values = true)]
     pub d: Option<f64>,
-    /// Quadratic drag coefficient c.
+    /// Quadratic drag coefficient c [default: 1].
     #[arg(long, allow_hyphen_values = true)]
     pub c: Option<f64>,
     /// Initial position: a number, or a vector for a system (inline `[1, 0.5]`, .csv or .mtx)

@@ -380,7 +380,6 @@ fn help_shows_the_defaults_of_run_options() {
 }
 
 #[test]
-#[ignore = "--help shows no default for --lambda, --g, --k, --d, --c, nor for plot --points (src/cli, owned by others)"]
 fn help_shows_the_defaults_of_equation_parameters_and_plot_points() {
     let missing = missing_defaults(&[
         "--lambda",
