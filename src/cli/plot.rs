@@ -381,7 +381,7 @@ pub fn run(a: PlotArgs) -> anyhow::Result<ExitCode> {
             let t_end = a.time.resolve(&equation)?;
             let (min, max) = match &a.dt {
                 Some(s) => log_range(s, "a convergence figure's step range")?,
-                None => (1e-3 / rate, 0.3 / rate),
+                None => super::default_dt_range(&equation, 1e-3, 0.3)?,
             };
             let points = a.points.unwrap_or(14);
             if points > CONVERGENCE_POINTS_MAX {
@@ -482,7 +482,7 @@ pub fn run(a: PlotArgs) -> anyhow::Result<ExitCode> {
             let t_end = a.time.resolve(&equation)?;
             let (min, max) = match &a.dt {
                 Some(s) => log_range(s, "a work-precision figure's step range")?,
-                None => (1e-3 / rate, 0.5 / rate),
+                None => super::default_dt_range(&equation, 1e-3, 0.5)?,
             };
             let points = a.points.unwrap_or(12);
             if points > CONVERGENCE_POINTS_MAX {
