@@ -26,6 +26,18 @@ pub const DECAY_FLOOR: f64 = 1e-280;
 /// it above this.
 pub const DECAY_STOP: f64 = 1e-100;
 
+/// A run whose amplitude rose this many times above the exact solution's largest grew
+/// ([`RunRecord::grew_beyond_exact`]).
+pub const GREW_RATIO: f64 = 1e6;
+
+/// Amplitudes below this fraction of the initial one count at this fraction in the growth test
+/// ([`RunRecord::amplitude_grew`]): a state decayed to rounding wanders there (a free mode's
+/// velocity, which no method damps, takes a random walk of rounding errors of about
+/// `1e-16 sqrt(n)`, and doubles between the first and last quarter of a run of decayed Backward
+/// Euler steps), which is not growth. A mode that rounding seeds and the map amplifies still
+/// shows once it has grown ten thousandfold; the one-step map judges smaller growth.
+pub const GROWTH_FLOOR: f64 = 1e-12;
+
 /// A monitored value counts as having a sign only when it exceeds this many rounding errors of
 /// the step that produced it (see [`Equation::monitor_scale`]).
 pub const SIGN_ROUNDING: f64 = 64.0;
@@ -112,9 +124,12 @@ pub struct RunRecord {
     pub growth_per_step: Option<f64>,
     /// Largest `A_num(t_n) / A_num(0)` over the samples: the transient growth of the run.
     pub peak_growth: f64,
+    /// Largest `A_exact(t_n) / A_exact(0)` over the same samples: the exact solution's own.
+    pub exact_peak_growth: f64,
     /// Sign changes of the monitored component beyond rounding, counted at every step.
     pub sign_changes: Option<u64>,
-    /// Mean of ln A_num over the samples of the first and of the last quarter of the run.
+    /// Mean of ln A_num over the samples of the first and of the last quarter of the run, each
+    /// amplitude taken at least [`GROWTH_FLOOR`] times the initial one.
     pub log_amplitude_quarters: (f64, f64),
     /// The step at which the state had decayed to [`DECAY_FLOOR`] and was flushed to zero.
     pub flushed_at: Option<u64>,
@@ -124,6 +139,15 @@ pub struct RunRecord {
 }
 
 impl RunRecord {
+    /// Whether the run's amplitude rose more than [`GREW_RATIO`] times above the exact
+    /// solution's largest (both relative to the start): a run whose one-step map is stable can
+    /// still be ruined by f64 rounding (the trapezoidal rule at dt = 1e30 on a unit spring
+    /// rounds its stage to an error of `u s^2` each step: 8.9e130 after three steps) or by its
+    /// map's own transient growth.
+    pub fn grew_beyond_exact(&self) -> bool {
+        self.peak_growth > GREW_RATIO * self.exact_peak_growth.max(1.0)
+    }
+
     pub fn t_end(&self) -> f64 {
         self.steps as f64 * self.dt
     }
@@ -207,6 +231,11 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
 
     eq.initial(&mut xe, &mut ve);
     let a0 = eq.amplitude(&xe, &ve);
+    let la_floor = if a0.is_finite() {
+        (a0 * GROWTH_FLOOR).ln().max(-745.0)
+    } else {
+        -745.0
+    };
     // The solution's own scale: its initial size and its size at the end.
     let mut scale = amax(&xe).max(amax(&ve));
     {
@@ -235,6 +264,7 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
         final_scale: (norm(&xe), norm(&ve), a0),
         growth_per_step: None,
         peak_growth: 1.0,
+        exact_peak_growth: 1.0,
         sign_changes: None,
         log_amplitude_quarters: (0.0, 0.0),
         flushed_at: None,
@@ -364,14 +394,17 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
         out.final_scale = (norm(&xe), norm(&ve), ae);
         if a0 > 0.0 && a.is_finite() {
             out.peak_growth = out.peak_growth.max(a / a0);
+            if ae.is_finite() {
+                out.exact_peak_growth = out.exact_peak_growth.max(ae / a0);
+            }
         }
         let la = a.ln().max(-745.0);
         if 4 * n <= steps {
-            q1 += la;
+            q1 += la.max(la_floor);
             n1 += 1;
         }
         if 4 * n > 3 * steps {
-            q4 += la;
+            q4 += la.max(la_floor);
             n4 += 1;
         }
         if ae > 0.0 && a.is_finite() && a > 0.0 {

@@ -22,6 +22,10 @@ pub enum Status {
     Unstable,
     /// Stable, but the component that should decay without changing sign changed sign.
     NonMonotone,
+    /// The one-step map is stable, but the run's amplitude rose more than
+    /// [`GREW_RATIO`](super::run::GREW_RATIO) times above the exact solution's largest: f64
+    /// rounding or the map's own transient growth ruined it.
+    Grew,
     /// A state component passed the overflow threshold or stopped being finite at this step.
     Overflow {
         step: u64,
@@ -50,12 +54,14 @@ impl Status {
         }
     }
 
-    /// The kind as one word (`ok`, `unstable`, `non-monotone`, `overflow`, `solver-failed`).
+    /// The kind as one word (`ok`, `unstable`, `non-monotone`, `grew`, `overflow`,
+    /// `solver-failed`).
     pub fn kind(&self) -> &'static str {
         match self {
             Status::Ok => "ok",
             Status::Unstable => "unstable",
             Status::NonMonotone => "non-monotone",
+            Status::Grew => "grew",
             Status::Overflow { .. } => "overflow",
             Status::SolverFailed { .. } => "solver-failed",
         }
@@ -178,7 +184,8 @@ pub fn row(
 
 /// What a run came to: its failure, else unstable by the exact one-step map (by the
 /// trajectory's growth for a nonlinear equation; never for an unbounded exact solution), else
-/// non-monotone when the monitored component changed sign.
+/// grew when its amplitude rose far above the exact solution's, else non-monotone when the
+/// monitored component changed sign.
 pub fn status_of(method: &Method, eq: &AnyEquation, out: &RunRecord) -> Result<Status> {
     let stable = if !eq.bounded() {
         None
@@ -190,6 +197,7 @@ pub fn status_of(method: &Method, eq: &AnyEquation, out: &RunRecord) -> Result<S
     Ok(match out.failure {
         Some(f) => Status::from_failure(f),
         None if stable == Some(false) => Status::Unstable,
+        None if out.grew_beyond_exact() => Status::Grew,
         None if out.sign_changes.unwrap_or(0) > 0 => Status::NonMonotone,
         None => Status::Ok,
     })

@@ -29,7 +29,8 @@ Columns (JSON and CSV field names in parentheses where they differ):
   f_evals      (force_evals) force evaluations; solves (linear_solves): linear solves
   wall_s       seconds of this run's step loop, measured while other runs share the cores (teq
                work times runs alone); left out with --no-timings
-  status       ok, unstable (the exact one-step map grows), non-monotone, overflow at step n,
+  status       ok, unstable (the exact one-step map grows), grew (the map is stable but the
+               run rose 1e6 times above the exact solution), non-monotone, overflow at step n,
                solver failed at step n (JSON: {\"kind\": \"overflow\", \"step\": n})
 JSON and CSV add jacobian_evals, factorizations, newton_iterations and peak_growth; non-finite
 numbers are the strings \"inf\", \"-inf\", \"nan\"; null (an empty CSV field) means \"does not exist\".

@@ -482,6 +482,18 @@ pub fn dense_modes(
         Some(l) => solve_upper_triangular_in_place(l.as_ref().transpose(), phi.as_mut(), PAR),
     }
     drop(chol);
+    super::free::zero_rounding_modes(
+        &mut w2,
+        n,
+        n,
+        k_norm,
+        |i, j| phi[(i, j)],
+        |x, y| {
+            for (i, yi) in y.iter_mut().enumerate() {
+                *yi = (0..n).map(|c| k[i * n + c].abs() * x[c]).sum();
+            }
+        },
+    );
 
     // Residuals R = K Φ − M Φ Λ.
     let kmat = Mat::from_fn(n, n, |i, j| k[i * n + j]);
@@ -1598,7 +1610,10 @@ pub fn sparse_extreme_modes(
         let worst_true = modes.residuals.iter().fold(0.0f64, |a, &r| a.max(r));
         last_resid = worst_true;
         if worst_true <= tol {
-            return check_psd(modes, scale);
+            return check_psd(modes, scale).map(|mut modes| {
+                zero_rounding_csr(&mut modes, k, k_norm);
+                modes
+            });
         }
         final_attempts += 1;
         if final_attempts > 4 || tol_inner <= 1e-15 {
@@ -1767,6 +1782,29 @@ fn finalize(
         modes.residuals.push(res);
     }
     modes
+}
+
+/// [`super::free::zero_rounding_modes`] on the modes of a sparse K.
+fn zero_rounding_csr(modes: &mut Modes, k: &Csr, k_norm: f64) {
+    let row_nnz = (0..k.rows)
+        .map(|i| k.indptr[i + 1] - k.indptr[i])
+        .max()
+        .unwrap_or(0);
+    let vectors = &modes.vectors;
+    super::free::zero_rounding_modes(
+        &mut modes.omega2,
+        k.rows,
+        row_nnz,
+        k_norm,
+        |i, j| vectors[j][i],
+        |x, y| {
+            for (i, yi) in y.iter_mut().enumerate() {
+                *yi = (k.indptr[i]..k.indptr[i + 1])
+                    .map(|p| k.values[p].abs() * x[k.indices[p]])
+                    .sum();
+            }
+        },
+    );
 }
 
 fn check_psd(mut modes: Modes, scale: f64) -> Result<Modes, EigenError> {

@@ -373,7 +373,7 @@ const RESET: &str = "\x1b[0m";
 pub fn paint(cell: &str) -> String {
     let first = cell.split([' ', '(', ',']).next().unwrap_or("");
     let code = match first {
-        "unstable" | "overflow" | "solver-failed" | "FAIL" | "error" | "never" => RED,
+        "unstable" | "grew" | "overflow" | "solver-failed" | "FAIL" | "error" | "never" => RED,
         "very" if cell.starts_with("very bad") => BOLD_RED,
         "non-monotone" | "bad" | "oscillates" | "missing" => YELLOW,
         "pass" | "great" => GREEN,

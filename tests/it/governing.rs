@@ -434,3 +434,95 @@ fn a_stable_methods_stay_stable_on_coupled_full_maps() {
 fn omegas_of(eq: &AnyEquation) -> f64 {
     eq.rate().unwrap()
 }
+
+#[test]
+fn a_rigid_mode_is_free_not_a_rounding_rate() {
+    // A free-free chain's rigid mode has K phi = 0 exactly; the eigensolver returns its omega^2
+    // as rounding (6e-17 on 3 masses, omega 1.2e-8), which taken as a rate put a false full-map
+    // limit near dt omega = 1 (dt = 1.4e8) on unconditional methods, and a simulated
+    // "growth" from the rounding random walk of the free velocity. The rigid mode is free:
+    // omega^2 = 0 exactly, the next one is 2 sin(pi / 2n) (unit masses), and the A-stable
+    // methods are unconditional on every measure, with no note.
+    use teq::linalg::modes::{Which, dense_modes, sparse_extreme_modes};
+    for n in [3usize, 4, 5, 7, 10, 16, 32] {
+        let k: Vec<f64> = (0..n * n)
+            .map(|e| {
+                let (i, j) = (e / n, e % n);
+                match i.abs_diff(j) {
+                    0 if i == 0 || i == n - 1 => 1.0,
+                    0 => 2.0,
+                    1 => -1.0,
+                    _ => 0.0,
+                }
+            })
+            .collect();
+        let eye: Vec<f64> = (0..n * n)
+            .map(|e| if e / n == e % n { 1.0 } else { 0.0 })
+            .collect();
+        let modes = dense_modes(n, &k, &eye, true).unwrap();
+        assert_eq!(modes.omega2[0], 0.0, "n = {n}: {:?}", &modes.omega2[..2]);
+        let w1 = 2.0 * (std::f64::consts::PI / (2.0 * n as f64)).sin();
+        assert!(
+            (modes.omega2[1] / (w1 * w1) - 1.0).abs() < 1e-10,
+            "n = {n}: omega_1^2 = {} against {}",
+            modes.omega2[1],
+            w1 * w1
+        );
+        let csr = teq::linalg::Csr::from_dense(n, n, &k);
+        let sparse = sparse_extreme_modes(
+            &csr,
+            &teq::linalg::Csr::identity(n),
+            2.min(n),
+            Which::Softest,
+            1e-10,
+        )
+        .unwrap();
+        assert_eq!(sparse.omega2[0], 0.0, "sparse n = {n}: {:?}", sparse.omega2);
+        // Graded masses: the rigid mode stays free.
+        let masses = format!(
+            "[{}]",
+            (0..n)
+                .map(|i| format!(
+                    "[{}]",
+                    (0..n)
+                        .map(|j| if i == j {
+                            format!("{}", 1.0 + 0.5 * (i % 3) as f64)
+                        } else {
+                            "0".into()
+                        })
+                        .collect::<Vec<_>>()
+                        .join(",")
+                ))
+                .collect::<Vec<_>>()
+                .join(",")
+        );
+        for graded in [false, true] {
+            let eq = system(&free_free(n), |p| {
+                if graded {
+                    p.mass = Some(parse_matrix("--mass", &masses).unwrap())
+                }
+            });
+            for name in A_STABLE {
+                let m = method(name);
+                let l = Analyzer::new(&m, &eq).stability(n <= 10).unwrap();
+                let what = format!("free-free n = {n}, graded mass {graded}, {name}");
+                assert_eq!(l.kind, LimitKind::Unconditional, "{what}: {l:?}");
+                if let Some(two) = &l.two_ways {
+                    assert_eq!(
+                        two.full_map_kind,
+                        Some(LimitKind::Unconditional),
+                        "{what}: {l:?}"
+                    );
+                }
+                if n <= 10 {
+                    assert_eq!(
+                        l.simulated_kind,
+                        Some(LimitKind::Unconditional),
+                        "{what}: {l:?}"
+                    );
+                }
+                assert!(l.note.is_none(), "{what}: {:?}", l.note);
+            }
+        }
+    }
+}

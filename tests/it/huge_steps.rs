@@ -231,3 +231,76 @@ fn omega_squared_out_of_range_is_named_for_what_it_is() {
         );
     }
 }
+
+/// One sweep row of `name` on `eq` at `dt` for `steps` steps.
+fn row(
+    name: &str,
+    eq: &teq::equations::AnyEquation,
+    dt: f64,
+    steps: u64,
+) -> teq::analysis::sweep::SweepRow {
+    teq::analysis::sweep::row(&method(name), eq, dt, steps, false).unwrap()
+}
+
+fn status(name: &str, eq: &teq::equations::AnyEquation, dt: f64, steps: u64) -> String {
+    row(name, eq, dt, steps).status.kind().to_string()
+}
+
+#[test]
+fn a_stable_map_whose_run_rounds_to_garbage_grew() {
+    // R(z) of the trapezoidal rule and Newmark(1/4, 1/2) has modulus 1 at every step on the
+    // unit spring, but their f64 stage (W = a(x0 + h/2 v0 + h^2/4 W)) leaves an error of up to
+    // u s^2 per step: 8.9e130 and 4.5e43 after 3 steps at dt = 1e30, which was "ok". The exact
+    // solution stays within 1, so such a run is "grew" exactly when its error passes 1e6, at
+    // whichever huge steps the rounding falls that way; implicit midpoint and Backward Euler,
+    // whose stages do not cancel so, stay ok; at moderate steps every one is ok.
+    use teq::equations::{AnyEquation, Params};
+    let spring = AnyEquation::from_name("spring", &Params::default()).unwrap();
+    for name in ["trapezoidal", "newmark"] {
+        let mut grew = 0;
+        for k in 40..=200 {
+            let dt = 10f64.powf(k as f64 / 4.0);
+            let r = row(name, &spring, dt, 3);
+            let garbage = r.max_error_x > 1e6 || r.max_error_v.unwrap() > 1e6;
+            assert_eq!(
+                r.status.kind() == "grew",
+                garbage,
+                "{name} at dt {dt:e}: {:?}, errors {} {:?}",
+                r.status,
+                r.max_error_x,
+                r.max_error_v
+            );
+            grew += garbage as usize;
+        }
+        assert!(grew > 0, "{name}: no huge step rounds to garbage");
+        assert_eq!(status(name, &spring, 1e30, 3), "grew", "{name} at dt 1e30");
+    }
+    for name in ["implicit-midpoint", "backward-euler"] {
+        for k in 40..=200 {
+            let dt = 10f64.powf(k as f64 / 4.0);
+            assert_eq!(status(name, &spring, dt, 3), "ok", "{name} at dt {dt:e}");
+        }
+    }
+    for name in [
+        "trapezoidal",
+        "newmark",
+        "implicit-midpoint",
+        "backward-euler",
+        "rk4",
+    ] {
+        for dt in [1e-3, 0.1, 1.0] {
+            assert_eq!(status(name, &spring, dt, 1000), "ok", "{name} at dt {dt}");
+        }
+    }
+    // Growth the exact solution has is not "grew": the non-normal J = [[-1, 1e12], [0, -1]]
+    // rises to 1e12/e (Backward Euler follows it), and constant acceleration grows as t^2.
+    let p = Params {
+        jacobian: Some(teq::input::parse_matrix("--jacobian", "[[-1,1e12],[0,-1]]").unwrap()),
+        x0_vec: Some(vec![0.0, 1.0]),
+        ..Params::default()
+    };
+    let nonnormal = AnyEquation::from_name("linear", &p).unwrap();
+    assert_eq!(status("backward-euler", &nonnormal, 0.01, 1000), "ok");
+    let constant = AnyEquation::from_name("constant", &Params::default()).unwrap();
+    assert_eq!(status("forward-euler", &constant, 0.1, 100_000), "ok");
+}

@@ -70,7 +70,7 @@ pub fn error_axis(rows: &[WorkRow]) -> Axis {
     let tame: Vec<f64> = rows
         .iter()
         .filter(finite)
-        .filter(|r| !blew_up(r) && r.run.status != Status::Unstable)
+        .filter(|r| !blew_up(r) && !matches!(r.run.status, Status::Unstable | Status::Grew))
         .map(|r| r.error)
         .collect();
     let hi = if tame.is_empty() {
