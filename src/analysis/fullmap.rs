@@ -160,37 +160,11 @@ pub fn full_map_with(
     })
 }
 
-/// The number of Jordan blocks of size two or more at the eigenvalue 0 of `j`: with `N` a
-/// basis of its null space and `U` one of its left null space (singular vectors of singular
-/// values below `1e-9 ||j||`), a null vector `N c` starts a chain of length two exactly when it
-/// is in the range of `j`, that is when `U^T N c = 0`; so the count is `dim ker(U^T N)`. For a
-/// system `J = [[0, I], [-M^-1 K, -M^-1 D]]` this is the number of free modes that `D` leaves
-/// undamped (`Z^T D Z` singular on the null space `Z` of K): 1 per rigid mode of an undamped or
-/// stiffness-proportionally damped chain, 0 with mass-proportional damping. Longer chains (a
-/// nilpotent block of size three) are counted once: their extra deficiency is not excused.
+/// The number of Jordan blocks of size two or more at the eigenvalue 0 of `j` (see
+/// [`crate::linalg::free::zero_structure`]): for a system, the free modes that `D` leaves
+/// undamped.
 pub fn zero_deficiency(j: &DMatrix<f64>) -> usize {
-    let n = j.nrows();
-    let scale = j.amax();
-    if n == 0 || n != j.ncols() || j.iter().any(|v| !v.is_finite()) || scale == 0.0 {
-        return 0;
-    }
-    let Some(svd) = crate::linalg::svd(&(j / scale)) else {
-        return 0;
-    };
-    let (Some(u), Some(vt)) = (&svd.u, &svd.v_t) else {
-        return 0;
-    };
-    let null: Vec<usize> = (0..n).filter(|&i| svd.singular_values[i] <= 1e-9).collect();
-    if null.is_empty() {
-        return 0;
-    }
-    let c = DMatrix::from_fn(null.len(), null.len(), |r, k| {
-        let (ur, vk) = (null[r], null[k]);
-        (0..n).map(|i| u[(i, ur)] * vt[(vk, i)]).sum::<f64>()
-    });
-    let rank =
-        crate::linalg::singular_values(&c).map_or(0, |sv| sv.iter().filter(|&&s| s > 1e-6).count());
-    null.len() - rank
+    crate::linalg::free::zero_structure(j).1
 }
 
 /// Eigenvalues and structure of a full map with `cached` structural zeros (no free modes, no

@@ -600,8 +600,15 @@ impl SecondOrder {
                 ));
             }
         }
+        // A free mode's eigenvalue 0 is 0, not the rounding it splits into.
         let jacobian = (2 * self.n <= 2 * DENSE_MODES_MAX)
-            .then(|| jacobian_eigenvalues(&self.jacobian()))
+            .then(|| {
+                let j = self.jacobian();
+                jacobian_eigenvalues(&j).map(|mut e| {
+                    crate::linalg::free::snap_zero_eigenvalues(&j, &mut e);
+                    e
+                })
+            })
             .transpose()?;
         Ok(Decomposition::Coupled {
             estimate,

@@ -9,6 +9,11 @@
 //! to `c eps |phi|^T |K| |phi|`. An omega^2 inside that band is 0 for a K within rounding of
 //! the given one, and the data cannot tell it from a free mode. A soft mode that the entries
 //! determine (K = diag(1e16, 1): `phi = e2`, `|phi|^T |K| |phi| = 1`) stays far outside it.
+//!
+//! The same holds for a first-order Jacobian: its eigenvalue 0 (a free mode, in a Jordan block
+//! when undamped) is found by the structure of its null spaces and set to 0 exactly.
+
+use nalgebra::{Complex, DMatrix};
 
 /// Set to 0 every `w2[j]` at the rounding level of K. `phi(i, j)` is entry i of the
 /// M-normalized vector of mode j (`n` entries), `row_nnz` the largest number of entries in a row
@@ -44,6 +49,59 @@ pub fn zero_rounding_modes(
     }
 }
 
+/// The structure of the eigenvalue 0 of `j`: `(dim ker j, its Jordan blocks of size two or
+/// more)`. With `N` a basis of the null space and `U` one of the left null space (singular
+/// vectors of singular values below `1e-9 ||j||`), a null vector `N c` starts a chain of
+/// length two exactly when it is in the range of `j`, that is when `U^T N c = 0`; so the
+/// count of blocks is `dim ker(U^T N)`. For a system `J = [[0, I], [-M^-1 K, -M^-1 D]]` the
+/// blocks are the free modes that `D` leaves undamped (`Z^T D Z` singular on the null space
+/// `Z` of K): 1 per rigid mode of an undamped or stiffness-proportionally damped chain, 0 with
+/// mass-proportional damping. Longer chains (a nilpotent block of size three) count once.
+pub fn zero_structure(j: &DMatrix<f64>) -> (usize, usize) {
+    let n = j.nrows();
+    let scale = j.amax();
+    if n == 0 || n != j.ncols() || j.iter().any(|v| !v.is_finite()) || scale == 0.0 {
+        return (0, 0);
+    }
+    let Some(svd) = super::svd(&(j / scale)) else {
+        return (0, 0);
+    };
+    let (Some(u), Some(vt)) = (&svd.u, &svd.v_t) else {
+        return (0, 0);
+    };
+    let null: Vec<usize> = (0..n).filter(|&i| svd.singular_values[i] <= 1e-9).collect();
+    if null.is_empty() {
+        return (0, 0);
+    }
+    let c = DMatrix::from_fn(null.len(), null.len(), |r, k| {
+        let (ur, vk) = (null[r], null[k]);
+        (0..n).map(|i| u[(i, ur)] * vt[(vk, i)]).sum::<f64>()
+    });
+    let rank = super::singular_values(&c).map_or(0, |sv| sv.iter().filter(|&&s| s > 1e-6).count());
+    (null.len(), null.len() - rank)
+}
+
+/// Set to exactly 0 the computed eigenvalues of `j` that are its eigenvalue 0 in rounding: the
+/// `dim ker + blocks` of smallest modulus ([`zero_structure`]: the algebraic multiplicity of 0
+/// when its Jordan blocks have size at most two), each only when within `1e-6 ||j||`. A Jordan
+/// block of size two at 0 splits under rounding into a pair `+-sqrt(eps ||j||)` (a free-free
+/// chain with non-proportional damping: `+6.5e-16 +- 1.9e-8 i` on 6 masses), and a real part
+/// above 0 made every Runge-Kutta method "never stable" on the Jacobian's eigenvalues.
+pub fn snap_zero_eigenvalues(j: &DMatrix<f64>, eig: &mut [Complex<f64>]) {
+    let (null, blocks) = zero_structure(j);
+    if null == 0 {
+        return;
+    }
+    let radius = 1e-6 * j.amax();
+    let mut order: Vec<usize> = (0..eig.len()).collect();
+    order.sort_by(|&a, &b| eig[a].norm().total_cmp(&eig[b].norm()));
+    for &i in order.iter().take(null + blocks) {
+        if eig[i].norm() <= radius {
+            eig[i] = Complex::new(0.0, 0.0);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -54,6 +112,27 @@ mod tests {
                 y[i] = (0..n).map(|j| k[i * n + j].abs() * x[j]).sum();
             }
         }
+    }
+
+    #[test]
+    fn a_split_jordan_block_at_zero_is_snapped_and_other_eigenvalues_stay() {
+        // [[0, 1], [0, 0]] + [-1]: eigenvalue 0 of algebraic multiplicity 2 (null 1, block 1).
+        let j = DMatrix::from_row_slice(3, 3, &[0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0]);
+        assert_eq!(zero_structure(&j), (1, 1));
+        let mut eig = [
+            Complex::new(6.5e-16, 1.9e-8),
+            Complex::new(6.5e-16, -1.9e-8),
+            Complex::new(-1.0, 0.0),
+        ];
+        snap_zero_eigenvalues(&j, &mut eig);
+        assert_eq!(eig[0], Complex::new(0.0, 0.0));
+        assert_eq!(eig[1], Complex::new(0.0, 0.0));
+        assert_eq!(eig[2], Complex::new(-1.0, 0.0));
+        // A non-singular matrix keeps its small eigenvalues.
+        let j = DMatrix::from_row_slice(2, 2, &[-1e-7, 0.0, 0.0, -1.0]);
+        let mut eig = [Complex::new(-1e-7, 0.0), Complex::new(-1.0, 0.0)];
+        snap_zero_eigenvalues(&j, &mut eig);
+        assert_eq!(eig[0], Complex::new(-1e-7, 0.0));
     }
 
     #[test]

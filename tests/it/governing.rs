@@ -526,3 +526,41 @@ fn a_rigid_mode_is_free_not_a_rounding_rate() {
         }
     }
 }
+
+#[test]
+fn a_stable_methods_are_unconditional_on_coupled_free_free_chains() {
+    // Non-proportional damping on a free-free chain: the Jacobian's eigenvalues decide a
+    // Runge-Kutta method, and its rigid mode's Jordan block at 0 splits under rounding into
+    // +6.5e-16 +- 1.9e-8 i (6 masses, a dashpot between masses 1 and 2), whose positive real
+    // part made Backward Euler, the trapezoidal rule and implicit midpoint "never" stable
+    // (flagged as a defect against the full map's unconditional). K and D are PSD, so every
+    // eigenvalue has Re <= 0 and A-stable methods are unconditional, rigid mode undamped
+    // (D 1 = 0) or damped (an extra dashpot to the ground at the last mass).
+    for n in 3usize..=10 {
+        for grounded in [false, true] {
+            let mut d = vec![vec![0.0; n]; n];
+            d[0][0] = 0.5;
+            d[0][1] = -0.5;
+            d[1][0] = -0.5;
+            d[1][1] = 0.5;
+            if grounded {
+                d[n - 1][n - 1] = 0.3;
+            }
+            let d = format!("{d:?}");
+            let eq = system(&free_free(n), |p| {
+                p.damping = Some(parse_matrix("--damping", &d).unwrap())
+            });
+            for name in ["backward-euler", "trapezoidal", "implicit-midpoint"] {
+                let m = method(name);
+                let what = format!("free-free n = {n}, grounded {grounded}, {name}");
+                let l = Analyzer::new(&m, &eq).stability(false).unwrap();
+                assert_eq!(l.kind, LimitKind::Unconditional, "{what}: {l:?}");
+                assert!(
+                    !l.note.as_deref().unwrap_or("").contains("defect"),
+                    "{what}: {:?}",
+                    l.note
+                );
+            }
+        }
+    }
+}
