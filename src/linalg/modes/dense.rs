@@ -164,11 +164,42 @@ pub fn dense_modes(
     if let Some(e) = dense_too_large(n) {
         return Err(e);
     }
-    let k_norm = dense_inf_norm(n, k);
-    let m_norm = dense_inf_norm(n, m);
     let m_is_diagonal = (0..n).all(|i| (0..n).all(|j| i == j || m[i * n + j] == 0.0));
+    let (a, reduction) = reduce(n, k, m, m_is_diagonal)?;
+    let a_max = check_reduced_range(n, k, &a, m_is_diagonal)?;
+    let (w2, u) = eigen(n, a, a_max)?;
+    let (w2, order) = ascending_spectrum(w2)?;
+    let phi = back_transform(n, u, &order, reduction);
+    let residuals = residuals(n, k, m, m_is_diagonal, &phi, &w2);
+    let vectors = if want_vectors {
+        (0..n)
+            .map(|j| (0..n).map(|i| phi[(i, j)]).collect())
+            .collect()
+    } else {
+        Vec::new()
+    };
+    Ok(Modes {
+        omega2: w2,
+        vectors,
+        residuals,
+    })
+}
 
-    // Reduction to a standard symmetric problem.
+/// How `K phi = omega^2 M phi` was reduced to `A y = omega^2 y`: by `L = diag(sqrt(m_ii))`
+/// (the scale `1 / sqrt(m_ii)` kept) or by the Cholesky factor `L` of `M`.
+enum Reduction {
+    Diagonal(Vec<f64>),
+    Cholesky(Mat<f64>),
+}
+
+/// Reduction to a standard symmetric problem: `A = L⁻¹ K L⁻ᵀ`, symmetrised; errors when `M`
+/// is not positive definite.
+fn reduce(
+    n: usize,
+    k: &[f64],
+    m: &[f64],
+    m_is_diagonal: bool,
+) -> Result<(Mat<f64>, Reduction), EigenError> {
     let mut scale = Vec::new();
     let mut chol: Option<Mat<f64>> = None;
     let mut a = if m_is_diagonal {
@@ -222,6 +253,21 @@ pub fn dense_modes(
             a[(j, i)] = v;
         }
     }
+    let reduction = match chol {
+        None => Reduction::Diagonal(scale),
+        Some(l) => Reduction::Cholesky(l),
+    };
+    Ok((a, reduction))
+}
+
+/// The largest entry of the reduced matrix `a`, after checking that `omega^2 = K / M` neither
+/// overflows nor underflows in it.
+fn check_reduced_range(
+    n: usize,
+    k: &[f64],
+    a: &Mat<f64>,
+    m_is_diagonal: bool,
+) -> Result<f64, EigenError> {
     // omega^2 = K / M must be a double: an entry of the reduced matrix beyond the largest one
     // (K = 1e300 on a mass of 1e-300, a mass of 1e-320) is an overflow, not a free mode.
     let mut a_max = 0.0f64;
@@ -269,6 +315,12 @@ pub fn dense_modes(
             ),
         });
     }
+    Ok(a_max)
+}
+
+/// The eigenvalues and eigenvectors of the reduced matrix `a` (largest entry `a_max`):
+/// faer's eigensolver on `a` scaled to unit size, then Jacobi's method for a graded spectrum.
+fn eigen(n: usize, mut a: Mat<f64>, a_max: f64) -> Result<(Vec<f64>, Mat<f64>), EigenError> {
     // The eigensolver works on the matrix scaled by a power of two to unit size (exactly), so
     // that its norms of rows of 1e308 entries do not overflow.
     let a_scale = if a_max > 0.0 {
@@ -322,6 +374,13 @@ pub fn dense_modes(
         w2 = wj.iter().map(|v| v * a_scale).collect();
         u = uj;
     }
+    Ok((w2, u))
+}
+
+/// `omega^2` in ascending order and the order (indices into `w2`), after checking that every
+/// one is finite and `K` positive semi-definite; tiny negatives from rounding are clamped to 0.
+fn ascending_spectrum(mut w2: Vec<f64>) -> Result<(Vec<f64>, Vec<usize>), EigenError> {
+    let n = w2.len();
     if let Some(i) = w2.iter().position(|v| !v.is_finite()) {
         let what = format!("an eigenvalue of M^-1/2 K M^-1/2 is {}", w2[i]);
         return Err(if w2[i].is_nan() {
@@ -354,21 +413,41 @@ pub fn dense_modes(
         }
     }
 
+    Ok((w2, order))
+}
+
+/// `Φ = L⁻ᵀ Y`, the columns of `u` taken in `order`.
+fn back_transform(n: usize, u: Mat<f64>, order: &[usize], reduction: Reduction) -> Mat<f64> {
     // Φ = L⁻ᵀ Y (columns in ascending order).
     let mut phi = Mat::from_fn(n, n, |i, j| u[(i, order[j])]);
     drop(u);
-    match &chol {
-        None => {
+    match &reduction {
+        Reduction::Diagonal(scale) => {
             for j in 0..n {
                 for i in 0..n {
                     phi[(i, j)] *= scale[i];
                 }
             }
         }
-        Some(l) => solve_upper_triangular_in_place(l.as_ref().transpose(), phi.as_mut(), PAR),
+        Reduction::Cholesky(l) => {
+            solve_upper_triangular_in_place(l.as_ref().transpose(), phi.as_mut(), PAR)
+        }
     }
-    drop(chol);
+    drop(reduction);
+    phi
+}
 
+/// The relative residual of each mode (column of `phi`, with `w2`): `R = K Φ − M Φ Λ`.
+fn residuals(
+    n: usize,
+    k: &[f64],
+    m: &[f64],
+    m_is_diagonal: bool,
+    phi: &Mat<f64>,
+    w2: &[f64],
+) -> Vec<f64> {
+    let k_norm = dense_inf_norm(n, k);
+    let m_norm = dense_inf_norm(n, m);
     // Residuals R = K Φ − M Φ Λ.
     let kmat = Mat::from_fn(n, n, |i, j| k[i * n + j]);
     let mut kphi = Mat::<f64>::zeros(n, n);
@@ -399,7 +478,7 @@ pub fn dense_modes(
             PAR,
         );
     }
-    let residuals = (0..n)
+    (0..n)
         .map(|j| {
             let mut r2 = 0.0;
             let mut p2 = 0.0;
@@ -410,17 +489,5 @@ pub fn dense_modes(
             }
             relative_residual(r2.sqrt(), k_norm, m_norm, w2[j], p2.sqrt())
         })
-        .collect();
-    let vectors = if want_vectors {
-        (0..n)
-            .map(|j| (0..n).map(|i| phi[(i, j)]).collect())
-            .collect()
-    } else {
-        Vec::new()
-    };
-    Ok(Modes {
-        omega2: w2,
-        vectors,
-        residuals,
-    })
+        .collect()
 }

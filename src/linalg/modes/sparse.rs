@@ -82,70 +82,13 @@ pub fn sparse_extreme_modes(
     which: Which,
     tol: f64,
 ) -> Result<Modes, EigenError> {
-    k.validate("K")?;
-    m.validate("M")?;
-    if k.rows != k.cols {
-        return Err(EigenError::NotSymmetric {
-            what: format!("K is {} x {}, not square", k.rows, k.cols),
-        });
-    }
-    if m.rows != m.cols {
-        return Err(EigenError::NotSymmetric {
-            what: format!("M is {} x {}, not square", m.rows, m.cols),
-        });
-    }
-    if k.rows != m.rows {
-        return Err(EigenError::NotSymmetric {
-            what: format!("K is {0} x {0} but M is {1} x {1}", k.rows, m.rows),
-        });
-    }
-    for (name, a) in [("K", k), ("M", m)] {
-        if let Some((i, j, aij, aji)) = a.first_asymmetry(SYM_TOL) {
-            return Err(EigenError::NotSymmetric {
-                what: format!(
-                    "{name} is not symmetric: {name}[{i}][{j}] = {aij} but {name}[{j}][{i}] = {aji}"
-                ),
-            });
-        }
-    }
-    if !(tol.is_finite() && tol > 0.0) {
-        return Err(EigenError::NonFinite {
-            what: format!("tol = {tol} (must be a finite number > 0)"),
-        });
-    }
+    check_input(k, m, tol)?;
     let n = k.rows;
     let count = count.min(n);
     if count == 0 {
         return Ok(Modes::empty());
     }
-    let md = m.diagonal_entries();
-    if let Some(i) = md.iter().position(|&d| d <= 0.0) {
-        return Err(EigenError::NotPositiveDefinite {
-            what: format!(
-                "M[{i}][{i}] = {}, but every diagonal mass entry must be > 0",
-                md[i]
-            ),
-        });
-    }
-    let kd = k.diagonal_entries();
-    let scale = kd
-        .iter()
-        .zip(&md)
-        .map(|(a, b)| a / b)
-        .fold(0.0f64, f64::max);
-    let scale = if scale > 0.0 { scale } else { 1.0 };
-    if let Some(i) = kd
-        .iter()
-        .zip(&md)
-        .position(|(&d, &mi)| d < -PSD_TOL * scale * mi)
-    {
-        return Err(EigenError::NotPositiveDefinite {
-            what: format!(
-                "K is not positive semi-definite: K[{i}][{i}] = {} < 0",
-                kd[i]
-            ),
-        });
-    }
+    let (md, scale) = check_diagonals(k, m)?;
 
     let b = count.clamp(2, 8);
     let cap = (2 * count + 6 * b).max(40);
@@ -182,107 +125,280 @@ pub fn sparse_extreme_modes(
     let k_norm = k.inf_norm();
     let m_norm = m.inf_norm();
 
-    let mut op = match which {
-        Which::Softest => {
-            let mut sigma = 1e-8 * scale;
-            let mut found = None;
-            for _ in 0..4 {
-                if let Some(f) = SparseFactor::cholesky(&k.add_scaled(1.0, m, sigma))? {
-                    found = Some(f);
-                    break;
-                }
-                sigma *= 100.0;
-            }
-            match found {
-                Some(factor) => Operator::Softest { sigma, factor },
-                None => {
-                    return Err(EigenError::NotPositiveDefinite {
-                        what: format!(
-                            "K is not positive semi-definite: K + sigma M is not positive definite even for sigma = {:.3e}",
-                            sigma / 100.0
-                        ),
-                    });
-                }
-            }
-        }
-        Which::Stiffest => {
-            let bound = if m_diagonal {
-                let sq: Vec<f64> = md.iter().map(|d| d.sqrt()).collect();
-                (0..n)
-                    .map(|i| {
-                        (k.indptr[i]..k.indptr[i + 1])
-                            .map(|p| k.values[p].abs() / (sq[i] * sq[k.indices[p]]))
-                            .sum::<f64>()
-                    })
-                    .fold(0.0, f64::max)
-            } else {
-                let low = (0..n)
-                    .map(|i| {
-                        (m.indptr[i]..m.indptr[i + 1])
-                            .map(|p| {
-                                if m.indices[p] == i {
-                                    m.values[p]
-                                } else {
-                                    -m.values[p].abs()
-                                }
-                            })
-                            .sum::<f64>()
-                    })
-                    .fold(f64::INFINITY, f64::min);
-                if low > 0.0 { k_norm / low } else { f64::NAN }
-            };
-            let mut chosen = None;
-            if bound.is_finite() {
-                // K = 0 gives bound = 0: any positive shift works, take the scale.
-                let mut tau = if bound > 0.0 {
-                    bound * (1.0 + 1e-8)
-                } else {
-                    scale
-                };
-                for _ in 0..4 {
-                    if let Some(f) = SparseFactor::cholesky(&m.add_scaled(tau, k, -1.0))? {
-                        chosen = Some(Operator::Stiffest { tau, factor: f });
-                        break;
-                    }
-                    tau *= 1.01;
-                }
-            }
-            match chosen {
-                Some(op) => op,
-                None => {
-                    let Some(mf) = m_factor else {
-                        return Err(EigenError::NotPositiveDefinite {
-                            what: "tau M - K is not positive definite above the Gershgorin bound of M^-1/2 K M^-1/2".into(),
-                        });
-                    };
-                    Operator::Plain { k, m_factor: mf }
-                }
-            }
-        }
+    let op = match which {
+        Which::Softest => softest_operator(k, m, scale)?,
+        Which::Stiffest => stiffest_operator(k, m, &md, m_diagonal, m_factor, scale, k_norm)?,
     };
+    let search = Search {
+        k,
+        m,
+        mass,
+        count,
+        which,
+        tol,
+        scale,
+        k_norm,
+        m_norm,
+    };
+    search.iterate(op, Lanczos::new(n, b, cap, keep))
+}
 
-    let mut lz = Lanczos::new(n, b, cap, keep);
-    lz.start(&mass, 0);
-    let mut tol_inner = (0.1 * tol).max(1e-15);
-    let mut reshifts = 0;
-    let mut final_attempts = 0;
-    let mut last_resid = f64::INFINITY;
-    let fail = |lz: &Lanczos, resid: f64, what: &str| EigenError::NoConvergence {
-        what: format!(
-            "sparse Lanczos for the {count} {} modes of n = {n} ({what})",
-            if which == Which::Softest {
-                "softest"
-            } else {
-                "stiffest"
+/// The checks of the matrices' shapes and symmetry, and of `tol`.
+fn check_input(k: &Csr, m: &Csr, tol: f64) -> Result<(), EigenError> {
+    k.validate("K")?;
+    m.validate("M")?;
+    if k.rows != k.cols {
+        return Err(EigenError::NotSymmetric {
+            what: format!("K is {} x {}, not square", k.rows, k.cols),
+        });
+    }
+    if m.rows != m.cols {
+        return Err(EigenError::NotSymmetric {
+            what: format!("M is {} x {}, not square", m.rows, m.cols),
+        });
+    }
+    if k.rows != m.rows {
+        return Err(EigenError::NotSymmetric {
+            what: format!("K is {0} x {0} but M is {1} x {1}", k.rows, m.rows),
+        });
+    }
+    for (name, a) in [("K", k), ("M", m)] {
+        if let Some((i, j, aij, aji)) = a.first_asymmetry(SYM_TOL) {
+            return Err(EigenError::NotSymmetric {
+                what: format!(
+                    "{name} is not symmetric: {name}[{i}][{j}] = {aij} but {name}[{j}][{i}] = {aji}"
+                ),
+            });
+        }
+    }
+    if !(tol.is_finite() && tol > 0.0) {
+        return Err(EigenError::NonFinite {
+            what: format!("tol = {tol} (must be a finite number > 0)"),
+        });
+    }
+    Ok(())
+}
+
+/// The diagonal of `M` (every entry must be positive) and the scale `max_i k_ii / m_ii` (1 when
+/// it is not positive), after checking that no diagonal entry of `K` is negative.
+fn check_diagonals(k: &Csr, m: &Csr) -> Result<(Vec<f64>, f64), EigenError> {
+    let md = m.diagonal_entries();
+    if let Some(i) = md.iter().position(|&d| d <= 0.0) {
+        return Err(EigenError::NotPositiveDefinite {
+            what: format!(
+                "M[{i}][{i}] = {}, but every diagonal mass entry must be > 0",
+                md[i]
+            ),
+        });
+    }
+    let kd = k.diagonal_entries();
+    let scale = kd
+        .iter()
+        .zip(&md)
+        .map(|(a, b)| a / b)
+        .fold(0.0f64, f64::max);
+    let scale = if scale > 0.0 { scale } else { 1.0 };
+    if let Some(i) = kd
+        .iter()
+        .zip(&md)
+        .position(|(&d, &mi)| d < -PSD_TOL * scale * mi)
+    {
+        return Err(EigenError::NotPositiveDefinite {
+            what: format!(
+                "K is not positive semi-definite: K[{i}][{i}] = {} < 0",
+                kd[i]
+            ),
+        });
+    }
+    Ok((md, scale))
+}
+
+/// `T = (K + sigma M)^-1 M` for the softest modes, `sigma` from `1e-8 scale` up by factors of
+/// 100 until `K + sigma M` passes Cholesky.
+fn softest_operator<'a>(k: &'a Csr, m: &'a Csr, scale: f64) -> Result<Operator<'a>, EigenError> {
+    let mut sigma = 1e-8 * scale;
+    let mut found = None;
+    for _ in 0..4 {
+        if let Some(f) = SparseFactor::cholesky(&k.add_scaled(1.0, m, sigma))? {
+            found = Some(f);
+            break;
+        }
+        sigma *= 100.0;
+    }
+    match found {
+        Some(factor) => Ok(Operator::Softest { sigma, factor }),
+        None => Err(EigenError::NotPositiveDefinite {
+            what: format!(
+                "K is not positive semi-definite: K + sigma M is not positive definite even for sigma = {:.3e}",
+                sigma / 100.0
+            ),
+        }),
+    }
+}
+
+/// `T = (tau M - K)^-1 M` for the stiffest modes, `tau` just above the Gershgorin bound of
+/// `M^-1/2 K M^-1/2` (raised by 1% until `tau M - K` passes Cholesky); without a bound, plain
+/// Lanczos on `M^-1 K` with the Cholesky `m_factor` of `M`.
+fn stiffest_operator<'a>(
+    k: &'a Csr,
+    m: &'a Csr,
+    md: &[f64],
+    m_diagonal: bool,
+    m_factor: Option<SparseFactor>,
+    scale: f64,
+    k_norm: f64,
+) -> Result<Operator<'a>, EigenError> {
+    let bound = gershgorin_bound(k, m, md, m_diagonal, k_norm);
+    let mut chosen = None;
+    if bound.is_finite() {
+        // K = 0 gives bound = 0: any positive shift works, take the scale.
+        let mut tau = if bound > 0.0 {
+            bound * (1.0 + 1e-8)
+        } else {
+            scale
+        };
+        for _ in 0..4 {
+            if let Some(f) = SparseFactor::cholesky(&m.add_scaled(tau, k, -1.0))? {
+                chosen = Some(Operator::Stiffest { tau, factor: f });
+                break;
             }
-        ),
-        iterations: lz.ops,
-        residual: resid,
-    };
-    loop {
+            tau *= 1.01;
+        }
+    }
+    match chosen {
+        Some(op) => Ok(op),
+        None => {
+            let Some(mf) = m_factor else {
+                return Err(EigenError::NotPositiveDefinite {
+                    what: "tau M - K is not positive definite above the Gershgorin bound of M^-1/2 K M^-1/2".into(),
+                });
+            };
+            Ok(Operator::Plain { k, m_factor: mf })
+        }
+    }
+}
+
+/// The Gershgorin bound of `M^-1/2 K M^-1/2` (`> omega^2_max`): for a diagonal `M` directly,
+/// else `||K|| / lambda_min(M)` with the Gershgorin lower bound of `M` (NaN when that is not
+/// positive).
+fn gershgorin_bound(k: &Csr, m: &Csr, md: &[f64], m_diagonal: bool, k_norm: f64) -> f64 {
+    let n = k.rows;
+    if m_diagonal {
+        let sq: Vec<f64> = md.iter().map(|d| d.sqrt()).collect();
+        (0..n)
+            .map(|i| {
+                (k.indptr[i]..k.indptr[i + 1])
+                    .map(|p| k.values[p].abs() / (sq[i] * sq[k.indices[p]]))
+                    .sum::<f64>()
+            })
+            .fold(0.0, f64::max)
+    } else {
+        let low = (0..n)
+            .map(|i| {
+                (m.indptr[i]..m.indptr[i + 1])
+                    .map(|p| {
+                        if m.indices[p] == i {
+                            m.values[p]
+                        } else {
+                            -m.values[p].abs()
+                        }
+                    })
+                    .sum::<f64>()
+            })
+            .fold(f64::INFINITY, f64::min);
+        if low > 0.0 { k_norm / low } else { f64::NAN }
+    }
+}
+
+/// What the Lanczos iteration of [`sparse_extreme_modes`] searches: `count` modes of `(K, M)` at
+/// the end `which`, to relative residual `tol`.
+struct Search<'a> {
+    k: &'a Csr,
+    m: &'a Csr,
+    mass: Mass<'a>,
+    count: usize,
+    which: Which,
+    tol: f64,
+    scale: f64,
+    k_norm: f64,
+    m_norm: f64,
+}
+
+impl<'a> Search<'a> {
+    /// The iteration: steps of the Lanczos process `lz` with `op`, a thick restart (or a move
+    /// of the shift) whenever the basis is full, and at each step the convergence test of the
+    /// wanted Ritz pairs, first by their Lanczos residuals, then by their true ones.
+    fn iterate(&self, mut op: Operator<'a>, mut lz: Lanczos) -> Result<Modes, EigenError> {
+        let (count, which, tol, cap) = (self.count, self.which, self.tol, lz.cap);
+        let mass = &self.mass;
+        lz.start(mass, 0);
+        let mut tol_inner = (0.1 * tol).max(1e-15);
+        let mut reshifts = 0;
+        let mut final_attempts = 0;
+        let mut last_resid = f64::INFINITY;
+        loop {
+            self.check_caps(&lz, last_resid)?;
+            let chunk = lz.b.min(lz.s - lz.a).max(1);
+            if lz.s + chunk <= cap && lz.s == lz.a {
+                // Nothing pending: the basis spans an invariant subspace; continue from a random vector.
+                lz.random_column(0);
+                lz.append(mass, 1, false);
+                if lz.s == lz.a {
+                    return Err(self.fail(&lz, last_resid, "Krylov basis exhausted"));
+                }
+                continue;
+            }
+            if lz.s + chunk > cap {
+                self.full_basis(&mut lz, &mut op, &mut reshifts)?;
+                continue;
+            }
+            lz.step(&mut op, mass);
+            if lz.a < count {
+                continue;
+            }
+            let ritz = lz.ritz();
+            let order = wanted_order(&op, &ritz, which);
+            let wanted = &order[..count];
+            let worst = wanted
+                .iter()
+                .map(|&i| ritz.rho[i] / ritz.theta[i].abs().max(f64::MIN_POSITIVE))
+                .fold(0.0, f64::max);
+            last_resid = worst;
+            if worst.is_nan() || worst > tol_inner {
+                continue;
+            }
+            // Converged in the Lanczos sense: check the true residuals.
+            let modes = finalize(
+                &mut lz,
+                &ritz,
+                wanted,
+                self.k,
+                mass,
+                self.k_norm,
+                self.m_norm,
+            );
+            let worst_true = modes.residuals.iter().fold(0.0f64, |a, &r| a.max(r));
+            last_resid = worst_true;
+            if worst_true <= tol {
+                return check_psd(modes, self.scale);
+            }
+            final_attempts += 1;
+            if final_attempts > 4 || tol_inner <= 1e-15 {
+                return Err(self.fail(
+                    &lz,
+                    worst_true,
+                    &format!("true relative residual {worst_true:.3e} above tol = {tol:.1e}"),
+                ));
+            }
+            tol_inner = (tol_inner * 0.01).max(1e-15);
+        }
+    }
+
+    /// `NoConvergence` once the caps on operator applications and restarts are reached.
+    fn check_caps(&self, lz: &Lanczos, last_resid: f64) -> Result<(), EigenError> {
         if lz.ops >= LANCZOS_MAX_OPERATOR_APPLICATIONS {
-            return Err(fail(
-                &lz,
+            return Err(self.fail(
+                lz,
                 last_resid,
                 &format!(
                     "cap of {LANCZOS_MAX_OPERATOR_APPLICATIONS} operator applications reached"
@@ -290,81 +406,68 @@ pub fn sparse_extreme_modes(
             ));
         }
         if lz.restarts >= LANCZOS_MAX_RESTARTS {
-            return Err(fail(
-                &lz,
+            return Err(self.fail(
+                lz,
                 last_resid,
                 &format!("cap of {LANCZOS_MAX_RESTARTS} restarts reached"),
             ));
         }
-        let chunk = lz.b.min(lz.s - lz.a).max(1);
-        if lz.s + chunk <= cap && lz.s == lz.a {
-            // Nothing pending: the basis spans an invariant subspace; continue from a random vector.
-            lz.random_column(0);
-            lz.append(&mass, 1, false);
-            if lz.s == lz.a {
-                return Err(fail(&lz, last_resid, "Krylov basis exhausted"));
-            }
-            continue;
-        }
-        if lz.s + chunk > cap {
-            let ritz = lz.ritz();
-            let order = wanted_order(&op, &ritz, which);
-            if reshifts < LANCZOS_MAX_RESHIFTS
-                && lz.a > count
-                && let Some(new_op) = try_reshift(&op, &ritz, &order, count, scale, k, m)?
-            {
-                op = new_op;
-                reshifts += 1;
-                let bb = lz.b.min(order.len());
-                let mut idx: Vec<usize> = order[..bb].to_vec();
-                // Fold the remaining wanted Ritz vectors into the last start column.
-                let extra: Vec<usize> = order[bb..count.max(bb).min(order.len())].to_vec();
-                idx.extend(extra.iter().copied());
-                lz.ritz_vectors(&ritz, &idx);
-                let nn = lz.n;
-                lz.w[..bb * nn].copy_from_slice(&lz.z[..bb * nn]);
-                for e in 0..extra.len() {
-                    for i in 0..nn {
-                        lz.w[(bb - 1) * nn + i] += lz.z[(bb + e) * nn + i];
-                    }
-                }
-                lz.start(&mass, bb);
-                continue;
-            }
-            lz.restart(&ritz, &order);
-            continue;
-        }
-        lz.step(&mut op, &mass);
-        if lz.a < count {
-            continue;
-        }
+        Ok(())
+    }
+
+    /// The basis is full: move the shift (and start again from the best Ritz vectors) when
+    /// [`try_reshift`] finds a better one, else restart thick.
+    fn full_basis(
+        &self,
+        lz: &mut Lanczos,
+        op: &mut Operator<'a>,
+        reshifts: &mut usize,
+    ) -> Result<(), EigenError> {
+        let count = self.count;
         let ritz = lz.ritz();
-        let order = wanted_order(&op, &ritz, which);
-        let wanted = &order[..count];
-        let worst = wanted
-            .iter()
-            .map(|&i| ritz.rho[i] / ritz.theta[i].abs().max(f64::MIN_POSITIVE))
-            .fold(0.0, f64::max);
-        last_resid = worst;
-        if worst.is_nan() || worst > tol_inner {
-            continue;
+        let order = wanted_order(op, &ritz, self.which);
+        if *reshifts < LANCZOS_MAX_RESHIFTS
+            && lz.a > count
+            && let Some(new_op) = try_reshift(op, &ritz, &order, count, self.scale, self.k, self.m)?
+        {
+            *op = new_op;
+            *reshifts += 1;
+            let bb = lz.b.min(order.len());
+            let mut idx: Vec<usize> = order[..bb].to_vec();
+            // Fold the remaining wanted Ritz vectors into the last start column.
+            let extra: Vec<usize> = order[bb..count.max(bb).min(order.len())].to_vec();
+            idx.extend(extra.iter().copied());
+            lz.ritz_vectors(&ritz, &idx);
+            let nn = lz.n;
+            lz.w[..bb * nn].copy_from_slice(&lz.z[..bb * nn]);
+            for e in 0..extra.len() {
+                for i in 0..nn {
+                    lz.w[(bb - 1) * nn + i] += lz.z[(bb + e) * nn + i];
+                }
+            }
+            lz.start(&self.mass, bb);
+            return Ok(());
         }
-        // Converged in the Lanczos sense: check the true residuals.
-        let modes = finalize(&mut lz, &ritz, wanted, k, &mass, k_norm, m_norm);
-        let worst_true = modes.residuals.iter().fold(0.0f64, |a, &r| a.max(r));
-        last_resid = worst_true;
-        if worst_true <= tol {
-            return check_psd(modes, scale);
+        lz.restart(&ritz, &order);
+        Ok(())
+    }
+
+    /// `NoConvergence` of the search, after `lz.ops` operator applications.
+    fn fail(&self, lz: &Lanczos, resid: f64, what: &str) -> EigenError {
+        EigenError::NoConvergence {
+            what: format!(
+                "sparse Lanczos for the {} {} modes of n = {} ({what})",
+                self.count,
+                if self.which == Which::Softest {
+                    "softest"
+                } else {
+                    "stiffest"
+                },
+                self.k.rows
+            ),
+            iterations: lz.ops,
+            residual: resid,
         }
-        final_attempts += 1;
-        if final_attempts > 4 || tol_inner <= 1e-15 {
-            return Err(fail(
-                &lz,
-                worst_true,
-                &format!("true relative residual {worst_true:.3e} above tol = {tol:.1e}"),
-            ));
-        }
-        tol_inner = (tol_inner * 0.01).max(1e-15);
     }
 }
 
