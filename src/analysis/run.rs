@@ -207,41 +207,8 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
 
     eq.initial(&mut xe, &mut ve);
     let a0 = eq.amplitude(&xe, &ve);
-    // The solution's own scale: its initial size and its size at the end.
-    let mut scale = amax(&xe).max(amax(&ve));
-    {
-        let (mut xt, mut vt) = (vec![0.0; nx], vec![0.0; nv]);
-        eq.exact(steps as f64 * h, &mut xt, &mut vt);
-        scale = scale.max(amax(&xt)).max(amax(&vt));
-    }
-    let reference = if scale.is_finite() && scale > 0.0 {
-        scale
-    } else {
-        1.0
-    };
-    let overflow = (OVERFLOW_RATIO * reference).min(f64::MAX);
-    let floor = DECAY_FLOOR * reference;
-
-    let mut out = RunRecord {
-        dt: h,
-        steps,
-        steps_taken: 0,
-        failure: None,
-        error_x: 0.0,
-        error_v: (!first_order).then_some(0.0),
-        max_error_x: 0.0,
-        max_error_v: (!first_order).then_some(0.0),
-        scale: norm(&xe).max(norm(&ve)),
-        final_scale: (norm(&xe), norm(&ve), a0),
-        growth_per_step: None,
-        peak_growth: 1.0,
-        sign_changes: None,
-        log_amplitude_quarters: (0.0, 0.0),
-        flushed_at: None,
-        counts,
-        wall_s: 0.0,
-        recording: plan.record.then(Recording::default),
-    };
+    let (overflow, floor) = bounds(eq, steps as f64 * h, &xe, &ve);
+    let mut out = RunRecord::start(plan, first_order, &xe, &ve, a0, counts);
 
     let timer = Instant::now();
     if let Err(e) = stepper.prepare(eq, h, &mut counts) {
@@ -263,8 +230,7 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
     };
     xp.copy_from_slice(&xe);
     vp.copy_from_slice(&ve);
-    let (mut q1, mut q4, mut n1, mut n4) = (0.0, 0.0, 0u64, 0u64);
-    let mut last_growth: Option<(u64, f64)> = None;
+    let mut growth = Growth::default();
     let bad = |z: &S::State| z.as_ref().iter().any(|c| c.is_nan() || c.abs() > overflow);
 
     let mut n = 0u64;
@@ -296,23 +262,14 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
                         // a value has no sign.
                         let noise = (SIGN_ROUNDING * f64::EPSILON * eq.monitor_scale(h, &xp, &vp))
                             .max(floor);
-                        if s.abs() > noise {
-                            if signs.last != 0.0 && s.signum() != signs.last {
-                                signs.changes += 1;
-                            }
-                            signs.last = s.signum();
-                        }
+                        signs.see(s, noise);
                         xp.copy_from_slice(&x);
                         vp.copy_from_slice(&v);
                     }
                     if replay && bad(&z) {
                         out.failure = Some(Failure::Overflow { step: m });
                         stepper.observe(&z, &mut x, &mut v);
-                        let a = eq.amplitude(&x, &v);
-                        if a.is_finite() && a > 0.0 {
-                            eq.exact(m as f64 * h, &mut xe, &mut ve);
-                            last_growth = Some((m, a.ln() - eq.amplitude(&xe, &ve).ln()));
-                        }
+                        growth.overflowed(eq, m, h, (&x, &v), (&mut xe, &mut ve));
                         n = m;
                         break 'run;
                     }
@@ -336,22 +293,140 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
                     break 'run;
                 }
             }
-            if amax(z.as_ref()) <= floor
-                && out.flushed_at.is_none()
-                && z.as_ref().iter().any(|c| *c != 0.0)
-            {
-                out.flushed_at = Some(n);
-                z.as_mut().fill(0.0);
-            }
+            out.flush(z.as_mut(), floor, n);
         }
         // A sample: errors against the exact solution at t_n = n h.
-        let t = n as f64 * h;
         stepper.observe(&z, &mut x, &mut v);
-        eq.exact(t, &mut xe, &mut ve);
+        out.sample(eq, &mut growth, n, a0, (&x, &v), (&mut xe, &mut ve));
+    }
+    out.wall_s = timer.elapsed().as_secs_f64();
+    let sign_changes = monitor.map(|_| signs.changes);
+    out.finish(first_order, n, a0, &growth, sign_changes, counts);
+    out
+}
+
+/// The run's bounds from the solution's own scale (its initial size and its size at the end
+/// `t_end`): the overflow bound and the decay floor.
+fn bounds<E: Equation>(eq: &E, t_end: f64, xe: &[f64], ve: &[f64]) -> (f64, f64) {
+    let (nx, nv) = (eq.nx(), eq.nv());
+    let mut scale = amax(xe).max(amax(ve));
+    {
+        let (mut xt, mut vt) = (vec![0.0; nx], vec![0.0; nv]);
+        eq.exact(t_end, &mut xt, &mut vt);
+        scale = scale.max(amax(&xt)).max(amax(&vt));
+    }
+    let reference = if scale.is_finite() && scale > 0.0 {
+        scale
+    } else {
+        1.0
+    };
+    let overflow = (OVERFLOW_RATIO * reference).min(f64::MAX);
+    let floor = DECAY_FLOOR * reference;
+    (overflow, floor)
+}
+
+impl Signs {
+    /// A value `s` of the monitored component: a change of sign unless it is below `noise`.
+    fn see(&mut self, s: f64, noise: f64) {
+        if s.abs() > noise {
+            if self.last != 0.0 && s.signum() != self.last {
+                self.changes += 1;
+            }
+            self.last = s.signum();
+        }
+    }
+}
+
+/// The amplitude's growth: the sums of its logarithm over the samples of the first and of the
+/// last quarter of the run (and their counts), and its last log ratio to the exact solution's
+/// amplitude with the step it was taken at.
+#[derive(Default)]
+struct Growth {
+    q1: f64,
+    q4: f64,
+    n1: u64,
+    n4: u64,
+    last: Option<(u64, f64)>,
+}
+
+impl Growth {
+    /// The state `x`, `v` overflowed at step `m`: its growth against the exact solution (into
+    /// `xe`, `ve`), if its amplitude is still finite and positive.
+    fn overflowed<E: Equation>(
+        &mut self,
+        eq: &E,
+        m: u64,
+        h: f64,
+        (x, v): (&[f64], &[f64]),
+        (xe, ve): (&mut [f64], &mut [f64]),
+    ) {
+        let a = eq.amplitude(x, v);
+        if a.is_finite() && a > 0.0 {
+            eq.exact(m as f64 * h, xe, ve);
+            self.last = Some((m, a.ln() - eq.amplitude(xe, ve).ln()));
+        }
+    }
+}
+
+impl RunRecord {
+    /// The record before the first step, from the initial state `xe`, `ve` of amplitude `a0`.
+    fn start(
+        plan: &RunPlan,
+        first_order: bool,
+        xe: &[f64],
+        ve: &[f64],
+        a0: f64,
+        counts: Counts,
+    ) -> RunRecord {
+        RunRecord {
+            dt: plan.dt,
+            steps: plan.steps,
+            steps_taken: 0,
+            failure: None,
+            error_x: 0.0,
+            error_v: (!first_order).then_some(0.0),
+            max_error_x: 0.0,
+            max_error_v: (!first_order).then_some(0.0),
+            scale: norm(xe).max(norm(ve)),
+            final_scale: (norm(xe), norm(ve), a0),
+            growth_per_step: None,
+            peak_growth: 1.0,
+            sign_changes: None,
+            log_amplitude_quarters: (0.0, 0.0),
+            flushed_at: None,
+            counts,
+            wall_s: 0.0,
+            recording: plan.record.then(Recording::default),
+        }
+    }
+
+    /// A state `z` below the decay `floor` (but not zero) at step `n` is flushed to zero, once.
+    fn flush(&mut self, z: &mut [f64], floor: f64, n: u64) {
+        if amax(z) <= floor && self.flushed_at.is_none() && z.iter().any(|c| *c != 0.0) {
+            self.flushed_at = Some(n);
+            z.fill(0.0);
+        }
+    }
+
+    /// A sample at step `n`: the errors of the observed `x`, `v` against the exact solution at
+    /// `t_n = n dt` (into `xe`, `ve`), the scale, the amplitude's growth, and the recording.
+    fn sample<E: Equation>(
+        &mut self,
+        eq: &E,
+        growth: &mut Growth,
+        n: u64,
+        a0: f64,
+        (x, v): (&[f64], &[f64]),
+        (xe, ve): (&mut [f64], &mut [f64]),
+    ) {
+        let (h, steps, first_order) = (self.dt, self.steps, eq.nx() == 0);
+        let out = self;
+        let t = n as f64 * h;
+        eq.exact(t, xe, ve);
         let (ex, ev) = if first_order {
-            (norm_diff(&v, &ve), 0.0)
+            (norm_diff(v, ve), 0.0)
         } else {
-            (norm_diff(&x, &xe), norm_diff(&v, &ve))
+            (norm_diff(x, xe), norm_diff(v, ve))
         };
         out.error_x = ex;
         out.max_error_x = out.max_error_x.max(ex);
@@ -359,47 +434,63 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
             out.error_v = Some(ev);
             out.max_error_v = Some(out.max_error_v.unwrap_or(0.0).max(ev));
         }
-        out.scale = out.scale.max(norm(&xe)).max(norm(&ve));
-        let (a, ae) = (eq.amplitude(&x, &v), eq.amplitude(&xe, &ve));
-        out.final_scale = (norm(&xe), norm(&ve), ae);
+        out.scale = out.scale.max(norm(xe)).max(norm(ve));
+        let (a, ae) = (eq.amplitude(x, v), eq.amplitude(xe, ve));
+        out.final_scale = (norm(xe), norm(ve), ae);
         if a0 > 0.0 && a.is_finite() {
             out.peak_growth = out.peak_growth.max(a / a0);
         }
         let la = a.ln().max(-745.0);
         if 4 * n <= steps {
-            q1 += la;
-            n1 += 1;
+            growth.q1 += la;
+            growth.n1 += 1;
         }
         if 4 * n > 3 * steps {
-            q4 += la;
-            n4 += 1;
+            growth.q4 += la;
+            growth.n4 += 1;
         }
         if ae > 0.0 && a.is_finite() && a > 0.0 {
-            last_growth = Some((n, la - ae.ln()));
+            growth.last = Some((n, la - ae.ln()));
         }
         if let Some(r) = out.recording.as_mut() {
-            push(r, t, first_order, &x, &v);
+            push(r, t, first_order, x, v);
         }
     }
-    out.wall_s = timer.elapsed().as_secs_f64();
-    out.steps_taken = n;
-    if out.failure.is_some() {
-        out.error_x = f64::INFINITY;
-        out.max_error_x = f64::INFINITY;
-        if !first_order {
-            out.error_v = Some(f64::INFINITY);
-            out.max_error_v = Some(f64::INFINITY);
+
+    /// The record after `n` steps: infinite errors after a failure, the growth per step, the
+    /// sign changes of the monitored component and the work counts.
+    fn finish(
+        &mut self,
+        first_order: bool,
+        n: u64,
+        a0: f64,
+        growth: &Growth,
+        sign_changes: Option<u64>,
+        counts: Counts,
+    ) {
+        let out = self;
+        out.steps_taken = n;
+        if out.failure.is_some() {
+            out.error_x = f64::INFINITY;
+            out.max_error_x = f64::INFINITY;
+            if !first_order {
+                out.error_v = Some(f64::INFINITY);
+                out.max_error_v = Some(f64::INFINITY);
+            }
         }
+        if a0 > 0.0 {
+            out.growth_per_step = growth
+                .last
+                .filter(|(m, _)| *m > 0)
+                .map(|(m, l)| (l / m as f64).exp());
+        }
+        out.sign_changes = sign_changes;
+        out.log_amplitude_quarters = (
+            growth.q1 / growth.n1.max(1) as f64,
+            growth.q4 / growth.n4.max(1) as f64,
+        );
+        out.counts = counts;
     }
-    if a0 > 0.0 {
-        out.growth_per_step = last_growth
-            .filter(|(m, _)| *m > 0)
-            .map(|(m, l)| (l / m as f64).exp());
-    }
-    out.sign_changes = monitor.map(|_| signs.changes);
-    out.log_amplitude_quarters = (q1 / n1.max(1) as f64, q4 / n4.max(1) as f64);
-    out.counts = counts;
-    out
 }
 
 fn push(r: &mut Recording, t: f64, first_order: bool, x: &[f64], v: &[f64]) {
