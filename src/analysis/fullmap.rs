@@ -560,6 +560,95 @@ fn analyze_modal(
     if a.iter().any(|v| !v.is_finite()) {
         return Some(FullMap::overflowed(a));
     }
+    let bdd = modal_map(dd, basis, h, m, blocks)?;
+    let bf = DMatrix::from_fn(m, m, |r, k| bdd[r * m + k].to_f64());
+    let size = mode_sizes(&bf, n, blocks);
+    // The probe's own rounding (as for a mode's map at the system's scaled step): coupling
+    // at that level is noise, as large as the rounding of the blocks themselves.
+    let noise = |i: usize| super::spectral::entry_rounding(Dd::EPS, scaled, size[i], explicit);
+    // The probe's rounding in its own coordinates, `u (1 + s)^2 max|A|`, moves a product of
+    // couplings by its square whatever the diagonal scaling (which cancels in the product).
+    let probe_noise =
+        n as f64 * super::spectral::entry_rounding(Dd::EPS, scaled, a.amax().max(1.0), explicit);
+    // The modes the map couples: union of pairs whose coupling is above rounding.
+    let mut group = coupled_groups(&bf, n, blocks, &size, noise, probe_noise);
+    let tol = 1e-12
+        * (1.0 + size.iter().fold(0.0f64, |x, &v| x.max(v)))
+            .powi(2)
+            .min(1e6);
+    let mut eig = Vec::with_capacity(m);
+    let mut radius = 0.0f64;
+    let (mut stable, mut monotone) = (true, true);
+    let mut done = vec![false; n];
+    for i in 0..n {
+        if done[i] {
+            continue;
+        }
+        let r = root(&mut group, i);
+        let modes: Vec<usize> = (0..n).filter(|&j| root(&mut group, j) == r).collect();
+        for &j in &modes {
+            done[j] = true;
+        }
+        let idx: Vec<usize> = (0..blocks)
+            .flat_map(|b| modes.iter().map(move |&j| b * n + j))
+            .collect();
+        if modes.len() == 1 && basis.omega[i] == 0.0 {
+            // A free mode: a displacement at rest stays (see `free_mode_block`).
+            let bound = noise(i).max(probe_noise) * blocks as f64;
+            if let Some((ok, mono, mu)) = free_mode_block(&bdd, m, &idx, blocks, bound, tol) {
+                stable &= ok;
+                monotone &= mono;
+                radius = radius.max(1.0f64.max(mu.abs()));
+                eig.extend([Complex::new(1.0, 0.0), Complex::new(mu, 0.0)]);
+                continue;
+            }
+        }
+        if modes.len() == 1 {
+            // One mode: its block is the mode's own map, decided in closed form.
+            let bref = &bdd;
+            let block: Vec<Dd> = idx
+                .iter()
+                .flat_map(|&r| idx.iter().map(move |&k| bref[r * m + k]))
+                .collect();
+            let (ok, mono, r, eigenvalues) =
+                single_mode_block(&block, blocks, scaled, explicit, basis.omega[i] == 0.0, tol);
+            stable &= ok;
+            monotone &= mono;
+            radius = radius.max(r);
+            eig.extend(eigenvalues);
+            continue;
+        }
+        let free: Vec<usize> = modes
+            .iter()
+            .enumerate()
+            .filter(|&(_, &j)| basis.omega[j] == 0.0)
+            .map(|(p, _)| p)
+            .collect();
+        let gtol = tol.max(modes.iter().map(|&j| noise(j)).fold(0.0, f64::max));
+        let (roots, rho) = coupled_block_roots(&bdd, m, &idx, &free, blocks - 2, scaled, gtol)?;
+        radius = radius.max(rho);
+        stable &= rho.is_finite() && rho <= 1.0 + gtol;
+        monotone &= roots.iter().all(|z| {
+            let real = z.im.abs() <= 1e-7 * z.norm().max(1e-300) || z.norm() < 1e-10;
+            real && z.re >= -gtol && z.re <= 1.0 + gtol
+        });
+        eig.extend(roots);
+    }
+    Some(FullMap {
+        eigenvalues: eig,
+        radius,
+        defective_unit: false,
+        tol,
+        matrix: a,
+        modal: Some((stable, stable && monotone)),
+    })
+}
+
+/// `B = T^-1 A T` in double-double (row major, `m x m`, `blocks` blocks of the modes) of the map
+/// `dd`: `Y = A T`, then each row block of `Y` solved with `Phi` and scaled. None when `Phi` is
+/// singular or `B` not finite.
+fn modal_map(dd: &[Dd], basis: &ModalBasis, h: f64, m: usize, blocks: usize) -> Option<Vec<Dd>> {
+    let n = basis.omega.len();
     let c: Vec<f64> = basis
         .omega
         .iter()
@@ -612,9 +701,12 @@ fn analyze_modal(
     if bdd.iter().any(|v| !v.is_finite()) {
         return None;
     }
-    let bf = DMatrix::from_fn(m, m, |r, k| bdd[r * m + k].to_f64());
-    // The modes the map couples: union of pairs whose coupling is above rounding.
-    let size: Vec<f64> = (0..n)
+    Some(bdd)
+}
+
+/// The size of each mode's block of the modal map `bf`: its largest entry, at least 1.
+fn mode_sizes(bf: &DMatrix<f64>, n: usize, blocks: usize) -> Vec<f64> {
+    (0..n)
         .map(|i| {
             let mut s = 1.0f64;
             for p in 0..blocks {
@@ -624,7 +716,28 @@ fn analyze_modal(
             }
             s
         })
-        .collect();
+        .collect()
+}
+
+/// The root of mode `i` in the union-find forest `g` (halving its path).
+fn root(g: &mut [usize], mut i: usize) -> usize {
+    while g[i] != i {
+        g[i] = g[g[i]];
+        i = g[i];
+    }
+    i
+}
+
+/// The modes the map `bf` couples: union of the pairs whose coupling is above rounding (the
+/// modes' `size`, their rounding `noise` and the probe's `probe_noise`); a forest for [`root`].
+fn coupled_groups(
+    bf: &DMatrix<f64>,
+    n: usize,
+    blocks: usize,
+    size: &[f64],
+    noise: impl Fn(usize) -> f64,
+    probe_noise: f64,
+) -> Vec<usize> {
     let coupling = |i: usize, j: usize| {
         let mut s = 0.0f64;
         for p in 0..blocks {
@@ -635,20 +748,6 @@ fn analyze_modal(
         s
     };
     let mut group: Vec<usize> = (0..n).collect();
-    fn root(g: &mut [usize], mut i: usize) -> usize {
-        while g[i] != i {
-            g[i] = g[g[i]];
-            i = g[i];
-        }
-        i
-    }
-    // The probe's own rounding (as for a mode's map at the system's scaled step): coupling
-    // at that level is noise, as large as the rounding of the blocks themselves.
-    let noise = |i: usize| super::spectral::entry_rounding(Dd::EPS, scaled, size[i], explicit);
-    // The probe's rounding in its own coordinates, `u (1 + s)^2 max|A|`, moves a product of
-    // couplings by its square whatever the diagonal scaling (which cancels in the product).
-    let probe_noise =
-        n as f64 * super::spectral::entry_rounding(Dd::EPS, scaled, a.amax().max(1.0), explicit);
     for i in 0..n {
         for j in i + 1..n {
             let floor = (MODAL_COUPLING * size[i] * size[j])
@@ -660,106 +759,72 @@ fn analyze_modal(
             }
         }
     }
-    let tol = 1e-12
-        * (1.0 + size.iter().fold(0.0f64, |x, &v| x.max(v)))
-            .powi(2)
-            .min(1e6);
-    let mut eig = Vec::with_capacity(m);
-    let mut radius = 0.0f64;
-    let (mut stable, mut monotone) = (true, true);
-    let mut done = vec![false; n];
-    for i in 0..n {
-        if done[i] {
-            continue;
-        }
-        let r = root(&mut group, i);
-        let modes: Vec<usize> = (0..n).filter(|&j| root(&mut group, j) == r).collect();
-        for &j in &modes {
-            done[j] = true;
-        }
-        let idx: Vec<usize> = (0..blocks)
-            .flat_map(|b| modes.iter().map(move |&j| b * n + j))
-            .collect();
-        if modes.len() == 1 && basis.omega[i] == 0.0 {
-            // A free mode: a displacement at rest stays (the column of q is e_q: structural,
-            // as the force and velocity are zero every stage of every method sees the same
-            // state), so its block is triangular after that eigenvector, and the other
-            // eigenvalue is the velocity's (with a carried acceleration, the trace of the
-            // trailing 2 x 2 less its carried zero). Undamped, both are 1 in a Jordan block:
-            // the exact flow's own `x0 + v0 t`, no instability. The column is not required to
-            // be e_q to the probe's rounding bound: at scaled steps of 1e7 an implicit stage's
-            // solve (a Newton matrix of condition `h^2 ||K||` = 1e14) leaves 1e-6 in it, while
-            // the velocity's entry stays at 1e-11; only a column far from it (a wrong basis)
-            // is refused.
-            let e = |r: usize, k: usize| bdd[idx[r] * m + idx[k]];
-            let fixed = (e(0, 0) - Dd::one()).to_f64().abs() <= 0.5
-                && (1..blocks).all(|r| e(r, 0).is_finite());
-            if fixed {
-                let mu = if blocks == 2 {
-                    e(1, 1)
-                } else {
-                    e(1, 1) + e(2, 2)
-                };
-                let bound = noise(i).max(probe_noise) * blocks as f64;
-                let excess = (mu.abs() - Dd::one()).to_f64();
-                let ok = mu.is_finite() && excess <= bound.max(tol);
-                let mu = mu.to_f64();
-                stable &= ok;
-                monotone &= ok && mu >= -bound.max(tol);
-                radius = radius.max(1.0f64.max(mu.abs()));
-                eig.extend([Complex::new(1.0, 0.0), Complex::new(mu, 0.0)]);
-                continue;
-            }
-        }
-        if modes.len() == 1 {
-            // One mode: its block is the mode's own map, decided in closed form.
-            let bref = &bdd;
-            let block: Vec<Dd> = idx
-                .iter()
-                .flat_map(|&r| idx.iter().map(move |&k| bref[r * m + k]))
-                .collect();
-            let map = super::spectral::analyze(&block, blocks, blocks - 2, scaled, false, explicit);
-            let mut ok = map.is_stable();
-            // A free mode's double root 1 in a Jordan block is the exact flow's `x0 + v0 t`.
-            if !ok
-                && basis.omega[i] == 0.0
-                && map.double
-                && map.radius.is_finite()
-                && map.excess.abs() <= map.tol.max(tol)
-                && map.eigenvalues.iter().all(|z| (z.re - 1.0).abs() <= 1e-6)
-            {
-                ok = true;
-            }
-            stable &= ok;
-            monotone &= ok && map.real && map.eigenvalues.iter().all(|z| z.re >= -map.tol);
-            radius = radius.max(1.0 + map.excess.max(-1.0));
-            eig.extend(map.eigenvalues);
-            continue;
-        }
-        let free: Vec<usize> = modes
-            .iter()
-            .enumerate()
-            .filter(|&(_, &j)| basis.omega[j] == 0.0)
-            .map(|(p, _)| p)
-            .collect();
-        let gtol = tol.max(modes.iter().map(|&j| noise(j)).fold(0.0, f64::max));
-        let (roots, rho) = coupled_block_roots(&bdd, m, &idx, &free, blocks - 2, scaled, gtol)?;
-        radius = radius.max(rho);
-        stable &= rho.is_finite() && rho <= 1.0 + gtol;
-        monotone &= roots.iter().all(|z| {
-            let real = z.im.abs() <= 1e-7 * z.norm().max(1e-300) || z.norm() < 1e-10;
-            real && z.re >= -gtol && z.re <= 1.0 + gtol
-        });
-        eig.extend(roots);
+    group
+}
+
+/// The block of a free mode (rows and columns `idx` of `bdd`), when its displacement column is
+/// near `e_q`: its stability, monotonicity and velocity eigenvalue `mu` (the other is 1).
+///
+/// A free mode: a displacement at rest stays (the column of q is e_q: structural,
+/// as the force and velocity are zero every stage of every method sees the same
+/// state), so its block is triangular after that eigenvector, and the other
+/// eigenvalue is the velocity's (with a carried acceleration, the trace of the
+/// trailing 2 x 2 less its carried zero). Undamped, both are 1 in a Jordan block:
+/// the exact flow's own `x0 + v0 t`, no instability. The column is not required to
+/// be e_q to the probe's rounding bound: at scaled steps of 1e7 an implicit stage's
+/// solve (a Newton matrix of condition `h^2 ||K||` = 1e14) leaves 1e-6 in it, while
+/// the velocity's entry stays at 1e-11; only a column far from it (a wrong basis)
+/// is refused.
+fn free_mode_block(
+    bdd: &[Dd],
+    m: usize,
+    idx: &[usize],
+    blocks: usize,
+    bound: f64,
+    tol: f64,
+) -> Option<(bool, bool, f64)> {
+    let e = |r: usize, k: usize| bdd[idx[r] * m + idx[k]];
+    let fixed =
+        (e(0, 0) - Dd::one()).to_f64().abs() <= 0.5 && (1..blocks).all(|r| e(r, 0).is_finite());
+    if !fixed {
+        return None;
     }
-    Some(FullMap {
-        eigenvalues: eig,
-        radius,
-        defective_unit: false,
-        tol,
-        matrix: a,
-        modal: Some((stable, stable && monotone)),
-    })
+    let mu = if blocks == 2 {
+        e(1, 1)
+    } else {
+        e(1, 1) + e(2, 2)
+    };
+    let excess = (mu.abs() - Dd::one()).to_f64();
+    let ok = mu.is_finite() && excess <= bound.max(tol);
+    let mu = mu.to_f64();
+    Some((ok, ok && mu >= -bound.max(tol), mu))
+}
+
+/// One mode's `block`: the mode's own map, decided in closed form; its stability,
+/// monotonicity, radius and eigenvalues (a `free` mode's double root 1 in a Jordan block is
+/// the exact flow's `x0 + v0 t`).
+fn single_mode_block(
+    block: &[Dd],
+    blocks: usize,
+    scaled: f64,
+    explicit: bool,
+    free: bool,
+    tol: f64,
+) -> (bool, bool, f64, Vec<Complex<f64>>) {
+    let map = super::spectral::analyze(block, blocks, blocks - 2, scaled, false, explicit);
+    let mut ok = map.is_stable();
+    // A free mode's double root 1 in a Jordan block is the exact flow's `x0 + v0 t`.
+    if !ok
+        && free
+        && map.double
+        && map.radius.is_finite()
+        && map.excess.abs() <= map.tol.max(tol)
+        && map.eigenvalues.iter().all(|z| (z.re - 1.0).abs() <= 1e-6)
+    {
+        ok = true;
+    }
+    let monotone = ok && map.real && map.eigenvalues.iter().all(|z| z.re >= -map.tol);
+    (ok, monotone, 1.0 + map.excess.max(-1.0), map.eigenvalues)
 }
 
 /// The eigenvalues of a block of coupled modes (rows and columns `idx` of `b`), with their
