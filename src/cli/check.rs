@@ -212,40 +212,7 @@ fn cases(a: &CheckArgs) -> anyhow::Result<CheckReport> {
 
 fn baseline(path: &Path, a: &CheckArgs) -> anyhow::Result<CheckReport> {
     let label = path.display().to_string();
-    use crate::input::file;
-    let text = file::read_text(path, file::MAX_DOCUMENT_BYTES)
-        .map_err(|e| Error::invalid_path("--baseline", path, e.to_string()))?;
-    let saved: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
-        Error::invalid_path(
-            "--baseline",
-            path,
-            format!("not a JSON report: {}", file::json_error(&e)),
-        )
-    })?;
-    let command: Vec<String> = saved
-        .get("command")
-        .and_then(|c| c.as_array())
-        .map(|c| {
-            c.iter()
-                .filter_map(|s| s.as_str().map(String::from))
-                .collect()
-        })
-        .ok_or_else(|| {
-            Error::invalid_path(
-                "--baseline",
-                path,
-                "a JSON report of teq limits, order or table (it records its command)",
-            )
-        })?;
-    if command.is_empty() {
-        return Err(Error::invalid_path(
-            "--baseline",
-            path,
-            "its command is empty; a baseline is the JSON report of teq limits, order or table, \
-             which records the command that made it",
-        )
-        .into());
-    }
+    let (saved, command) = read_baseline(path)?;
     let cli = Cli::try_parse_from(std::iter::once("teq".to_string()).chain(command.clone()))
         .map_err(|e| {
             // clap's message, without its prefix and cut to its first lines (a command with
@@ -300,29 +267,8 @@ fn baseline(path: &Path, a: &CheckArgs) -> anyhow::Result<CheckReport> {
         }
     };
     let lacking = missing(&saved, &fresh);
-    if !lacking.is_empty() && !a.update {
-        // A truncated baseline would compare less than a fresh run measures, or nothing, and
-        // pass: the CI gate a no-op. Every figure of the fresh report must be in it.
-        const SHOWN: usize = 4;
-        let mut what: Vec<String> = lacking.iter().take(SHOWN).cloned().collect();
-        if lacking.len() > SHOWN {
-            what.push(format!("and {} more", lacking.len() - SHOWN));
-        }
-        let none = if figures.is_empty() {
-            " (it records a command but no figures)"
-        } else {
-            ""
-        };
-        return Err(Error::invalid_path(
-            "--baseline",
-            path,
-            format!(
-                "a report holding every figure that a fresh run of its command measures{none}; \
-                 in this one {}; run `teq check --baseline FILE --update` to measure them",
-                what.join("; ")
-            ),
-        )
-        .into());
+    if !a.update {
+        complete(path, &figures, &lacking)?;
     }
     if a.update {
         let mut s = serde_json::to_string_pretty(&fresh)?;
@@ -337,4 +283,73 @@ fn baseline(path: &Path, a: &CheckArgs) -> anyhow::Result<CheckReport> {
         failed: outcomes.len() - passed,
         outcomes,
     })
+}
+
+/// The saved report of a `--baseline` file and the command it records (not empty).
+fn read_baseline(path: &Path) -> anyhow::Result<(serde_json::Value, Vec<String>)> {
+    use crate::input::file;
+    let text = file::read_text(path, file::MAX_DOCUMENT_BYTES)
+        .map_err(|e| Error::invalid_path("--baseline", path, e.to_string()))?;
+    let saved: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+        Error::invalid_path(
+            "--baseline",
+            path,
+            format!("not a JSON report: {}", file::json_error(&e)),
+        )
+    })?;
+    let command: Vec<String> = saved
+        .get("command")
+        .and_then(|c| c.as_array())
+        .map(|c| {
+            c.iter()
+                .filter_map(|s| s.as_str().map(String::from))
+                .collect()
+        })
+        .ok_or_else(|| {
+            Error::invalid_path(
+                "--baseline",
+                path,
+                "a JSON report of teq limits, order or table (it records its command)",
+            )
+        })?;
+    if command.is_empty() {
+        return Err(Error::invalid_path(
+            "--baseline",
+            path,
+            "its command is empty; a baseline is the JSON report of teq limits, order or table, \
+             which records the command that made it",
+        )
+        .into());
+    }
+    Ok((saved, command))
+}
+
+/// A baseline must hold every figure a fresh run of its command measures (`lacking` names
+/// those it does not).
+fn complete(path: &Path, figures: &[String], lacking: &[String]) -> anyhow::Result<()> {
+    if lacking.is_empty() {
+        return Ok(());
+    }
+    // A truncated baseline would compare less than a fresh run measures, or nothing, and
+    // pass: the CI gate a no-op. Every figure of the fresh report must be in it.
+    const SHOWN: usize = 4;
+    let mut what: Vec<String> = lacking.iter().take(SHOWN).cloned().collect();
+    if lacking.len() > SHOWN {
+        what.push(format!("and {} more", lacking.len() - SHOWN));
+    }
+    let none = if figures.is_empty() {
+        " (it records a command but no figures)"
+    } else {
+        ""
+    };
+    Err(Error::invalid_path(
+        "--baseline",
+        path,
+        format!(
+            "a report holding every figure that a fresh run of its command measures{none}; \
+             in this one {}; run `teq check --baseline FILE --update` to measure them",
+            what.join("; ")
+        ),
+    )
+    .into())
 }
