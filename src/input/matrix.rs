@@ -869,6 +869,67 @@ pub fn parse_matrix_market(
         }
         number(tok)
     };
+    let Declared {
+        rows,
+        cols,
+        declared,
+        what,
+        unit,
+    } = parse_declared(ctx, &mut lines, coordinate, sym)?;
+    // A short file that claims many entries gets no big allocation: an entry
+    // line takes at least 6 bytes ("1 1 1\n"), an array value 2 ("1\n").
+    let mut vals: Vec<f64> = Vec::new();
+    let mut triplets: Vec<(usize, usize, f64)> = Vec::new();
+    if coordinate {
+        triplets.reserve(declared.min(text.len() / 6 + 1));
+    } else {
+        vals.reserve(declared.min(text.len() / 2 + 1));
+    }
+    let mut found = 0usize;
+    while let Some((ln, line)) = lines.next_data() {
+        if found == declared {
+            bail!(ctx, Some(ln), "more {what}; this is {unit} {}", found + 1);
+        }
+        found += 1;
+        if coordinate {
+            coordinate_entry(ctx, ln, line, (rows, cols), sym, &number, &mut triplets)?;
+        } else {
+            vals.push(array_value(ctx, ln, line, found, &number)?);
+        }
+    }
+    if found < declared {
+        bail!(
+            ctx,
+            Some(lines.last),
+            "fewer {what}, but the file has {found}"
+        );
+    }
+    if coordinate {
+        return Ok(MatrixData::Sparse(Csr::from_triplets(
+            rows, cols, &triplets,
+        )));
+    }
+    Ok(array_matrix(rows, cols, sym, &vals))
+}
+
+/// What the size line declares: the shape, the number of entries (or array values) the file
+/// holds, and how its errors name them.
+struct Declared {
+    rows: usize,
+    cols: usize,
+    declared: usize,
+    what: String,
+    unit: &'static str,
+}
+
+/// The size line after the banner, checked against the limits: a coordinate file's
+/// `rows columns entries`, an array's `rows columns` (its number of values from its symmetry).
+fn parse_declared<'a, I: Iterator<Item = (usize, &'a str)>>(
+    ctx: Ctx,
+    lines: &mut Lines<'a, I>,
+    coordinate: bool,
+    sym: Symmetry,
+) -> Result<Declared, InputError> {
     let Some((size_ln, size_line)) = lines.next_data() else {
         let form = if coordinate {
             "rows columns entries"
@@ -881,10 +942,6 @@ pub fn parse_matrix_market(
             "missing size line '{form}' after the banner"
         );
     };
-    // A short file that claims many entries gets no big allocation: an entry
-    // line takes at least 6 bytes ("1 1 1\n"), an array value 2 ("1\n").
-    let mut vals: Vec<f64> = Vec::new();
-    let mut triplets: Vec<(usize, usize, f64)> = Vec::new();
     let (rows, cols, declared, what, unit);
     if coordinate {
         [rows, cols, declared] = parse_size::<3>(ctx, size_ln, size_line, sym)?;
@@ -902,7 +959,6 @@ pub fn parse_matrix_market(
                 "the size line declares {declared} entries; the limit is {MAX_SPARSE_ENTRIES}"
             );
         }
-        triplets.reserve(declared.min(text.len() / 6 + 1));
         what = format!("entries than declared: the size line (line {size_ln}) declares {declared}");
         unit = "entry";
     } else {
@@ -933,88 +989,102 @@ pub fn parse_matrix_market(
             "values than declared: the size line (line {size_ln}) declares {shape} {declared} values"
         );
         unit = "value";
-        vals.reserve(declared.min(text.len() / 2 + 1));
     }
-    let mut found = 0usize;
-    while let Some((ln, line)) = lines.next_data() {
-        if found == declared {
-            bail!(ctx, Some(ln), "more {what}; this is {unit} {}", found + 1);
-        }
-        found += 1;
-        let mut f = line.split_ascii_whitespace();
-        if !coordinate {
-            let (Some(tok), None) = (f.next(), f.next()) else {
-                let k = line.split_ascii_whitespace().count();
-                bail!(
-                    ctx,
-                    Some(ln),
-                    "expected one value per line (column-major order), found {k}"
-                );
-            };
-            match number(tok) {
-                Ok(v) => vals.push(v),
-                Err(why) => bail!(ctx, Some(ln), "value {found}: {why}"),
-            }
-            continue;
-        }
-        let (Some(si), Some(sj), Some(sv), None) = (f.next(), f.next(), f.next(), f.next()) else {
-            let k = line.split_ascii_whitespace().count();
-            bail!(
-                ctx,
-                Some(ln),
-                "expected 3 fields 'row column value', found {k} in {}",
-                quote(line)
-            );
-        };
-        let (i, j) = (
-            parse_index(ctx, ln, si, "row")?,
-            parse_index(ctx, ln, sj, "column")?,
-        );
-        if i > rows || j > cols {
-            bail!(
-                ctx,
-                Some(ln),
-                "entry ({i}, {j}) is outside the {rows} x {cols} matrix"
-            );
-        }
-        let v = match number(sv) {
-            Ok(v) => v,
-            Err(why) => bail!(ctx, Some(ln), "entry ({i}, {j}): the value {why}"),
-        };
-        match sym {
-            Symmetry::Symmetric if j > i => bail!(
-                ctx,
-                Some(ln),
-                "entry ({i}, {j}) is above the diagonal; a symmetric Matrix Market file lists only the lower triangle (row >= column)"
-            ),
-            Symmetry::Skew if j == i => bail!(
-                ctx,
-                Some(ln),
-                "entry ({i}, {j}) is on the diagonal; a skew-symmetric file lists only entries below it (row > column)"
-            ),
-            Symmetry::Skew if j > i => bail!(
-                ctx,
-                Some(ln),
-                "entry ({i}, {j}) is above the diagonal; a skew-symmetric file lists only entries below it (row > column)"
-            ),
-            Symmetry::Symmetric if i != j => triplets.push((j - 1, i - 1, v)),
-            Symmetry::Skew => triplets.push((j - 1, i - 1, -v)),
-            _ => {}
-        }
-        triplets.push((i - 1, j - 1, v));
-    }
-    if found < declared {
+    Ok(Declared {
+        rows,
+        cols,
+        declared,
+        what,
+        unit,
+    })
+}
+
+/// One value of an array file (value number `found`), alone on its line.
+fn array_value(
+    ctx: Ctx,
+    ln: usize,
+    line: &str,
+    found: usize,
+    number: &impl Fn(&str) -> Result<f64, String>,
+) -> Result<f64, InputError> {
+    let mut f = line.split_ascii_whitespace();
+    let (Some(tok), None) = (f.next(), f.next()) else {
+        let k = line.split_ascii_whitespace().count();
         bail!(
             ctx,
-            Some(lines.last),
-            "fewer {what}, but the file has {found}"
+            Some(ln),
+            "expected one value per line (column-major order), found {k}"
+        );
+    };
+    match number(tok) {
+        Ok(v) => Ok(v),
+        Err(why) => bail!(ctx, Some(ln), "value {found}: {why}"),
+    }
+}
+
+/// One entry `row column value` of a coordinate file of shape `rows x cols`, into `triplets`
+/// (with its mirror image in a symmetric or skew-symmetric file).
+fn coordinate_entry(
+    ctx: Ctx,
+    ln: usize,
+    line: &str,
+    (rows, cols): (usize, usize),
+    sym: Symmetry,
+    number: &impl Fn(&str) -> Result<f64, String>,
+    triplets: &mut Vec<(usize, usize, f64)>,
+) -> Result<(), InputError> {
+    let mut f = line.split_ascii_whitespace();
+    let (Some(si), Some(sj), Some(sv), None) = (f.next(), f.next(), f.next(), f.next()) else {
+        let k = line.split_ascii_whitespace().count();
+        bail!(
+            ctx,
+            Some(ln),
+            "expected 3 fields 'row column value', found {k} in {}",
+            quote(line)
+        );
+    };
+    let (i, j) = (
+        parse_index(ctx, ln, si, "row")?,
+        parse_index(ctx, ln, sj, "column")?,
+    );
+    if i > rows || j > cols {
+        bail!(
+            ctx,
+            Some(ln),
+            "entry ({i}, {j}) is outside the {rows} x {cols} matrix"
         );
     }
-    if coordinate {
-        return Ok(MatrixData::Sparse(Csr::from_triplets(
-            rows, cols, &triplets,
-        )));
+    let v = match number(sv) {
+        Ok(v) => v,
+        Err(why) => bail!(ctx, Some(ln), "entry ({i}, {j}): the value {why}"),
+    };
+    match sym {
+        Symmetry::Symmetric if j > i => bail!(
+            ctx,
+            Some(ln),
+            "entry ({i}, {j}) is above the diagonal; a symmetric Matrix Market file lists only the lower triangle (row >= column)"
+        ),
+        Symmetry::Skew if j == i => bail!(
+            ctx,
+            Some(ln),
+            "entry ({i}, {j}) is on the diagonal; a skew-symmetric file lists only entries below it (row > column)"
+        ),
+        Symmetry::Skew if j > i => bail!(
+            ctx,
+            Some(ln),
+            "entry ({i}, {j}) is above the diagonal; a skew-symmetric file lists only entries below it (row > column)"
+        ),
+        Symmetry::Symmetric if i != j => triplets.push((j - 1, i - 1, v)),
+        Symmetry::Skew => triplets.push((j - 1, i - 1, -v)),
+        _ => {}
     }
+    triplets.push((i - 1, j - 1, v));
+    Ok(())
+}
+
+/// The dense matrix of an array file's values (column-major; of a symmetric or skew-symmetric
+/// file, its lower triangle column by column).
+fn array_matrix(rows: usize, cols: usize, sym: Symmetry, vals: &[f64]) -> MatrixData {
     let mut data = vec![0.0; rows * cols];
     let n = rows;
     match sym {
@@ -1027,12 +1097,12 @@ pub fn parse_matrix_market(
             let skip = usize::from(sym == Symmetry::Skew);
             let lower = (0..n).flat_map(|j| (j + skip..n).map(move |i| (i, j)));
             let sign = if skip == 1 { -1.0 } else { 1.0 };
-            for ((i, j), &v) in lower.zip(&vals) {
+            for ((i, j), &v) in lower.zip(vals) {
                 (data[i * n + j], data[j * n + i]) = (v, sign * v);
             }
         }
     }
-    Ok(MatrixData::Dense { rows, cols, data })
+    MatrixData::Dense { rows, cols, data }
 }
 #[cfg(test)]
 mod tests {
