@@ -75,6 +75,62 @@ fn indent(text: &str, by: &str) -> String {
         .join("\n")
 }
 
+/// The braces of the JSON document: the head leaves the stream's head object open (its
+/// closing brace dropped) for the rows, the tail closes it.
+const JSON_OPEN: &str = "{";
+const JSON_CLOSE: char = '}';
+
+/// The JSON head: the stream's head object, left open, and the opening of its `rows` array.
+fn json_head<S: Stream>(stream: &S) -> anyhow::Result<String> {
+    let mut head = String::new();
+    let h = serde_json::to_string_pretty(&stream.head())?;
+    let body = h
+        .trim_end()
+        .strip_suffix(JSON_CLOSE)
+        .unwrap_or(JSON_OPEN)
+        .trim_end();
+    head.push_str(body);
+    if body != JSON_OPEN {
+        head.push(',');
+    }
+    head.push_str("\n  \"rows\": [");
+    Ok(head)
+}
+
+/// The table's title lines and header into `head`, and its layout for the rows.
+fn table_head<S: Stream>(stream: &S, style: &Style, head: &mut String) -> Layout {
+    let cols = stream.columns();
+    let headers: Vec<String> = cols.iter().map(|c| c.header.to_string()).collect();
+    let layout = Layout::fit(
+        &headers,
+        cols.iter().map(|c| c.width).collect(),
+        cols.iter().map(|c| c.align).collect(),
+        stream.drop_order(),
+        style,
+    );
+    for t in stream.title() {
+        layout.note(&t, head);
+    }
+    layout.header(&headers, head);
+    layout
+}
+
+/// The Markdown title lines, header row and separator row.
+fn markdown_head<S: Stream>(stream: &S) -> String {
+    let mut head = String::new();
+    for t in stream.title() {
+        head.push_str(&format!("**{t}**\n\n"));
+    }
+    let cols = stream.columns();
+    let headers: Vec<String> = cols.iter().map(|c| c.header.to_string()).collect();
+    head.push_str(&markdown_row(&headers));
+    head.push_str(&format!(
+        "|{}\n",
+        headers.iter().map(|_| "---|").collect::<String>()
+    ));
+    head
+}
+
 impl<'a, S: Stream, W: Write> RowWriter<'a, S, W> {
     /// Write the head to `sink` (which write errors call `name`).
     pub fn start(
@@ -96,44 +152,10 @@ impl<'a, S: Stream, W: Write> RowWriter<'a, S, W> {
         };
         let mut head = String::new();
         match format {
-            Format::Json => {
-                let h = serde_json::to_string_pretty(&stream.head())?;
-                let body = h.trim_end().strip_suffix('}').unwrap_or("{").trim_end();
-                head.push_str(body);
-                if body != "{" {
-                    head.push(',');
-                }
-                head.push_str("\n  \"rows\": [");
-            }
+            Format::Json => head = json_head(stream)?,
             Format::Csv => w.csv = Some(csv::Writer::from_writer(Vec::new())),
-            Format::Table => {
-                let cols = stream.columns();
-                let headers: Vec<String> = cols.iter().map(|c| c.header.to_string()).collect();
-                let layout = Layout::fit(
-                    &headers,
-                    cols.iter().map(|c| c.width).collect(),
-                    cols.iter().map(|c| c.align).collect(),
-                    stream.drop_order(),
-                    &style,
-                );
-                for t in stream.title() {
-                    layout.note(&t, &mut head);
-                }
-                layout.header(&headers, &mut head);
-                w.layout = Some(layout);
-            }
-            Format::Markdown => {
-                for t in stream.title() {
-                    head.push_str(&format!("**{t}**\n\n"));
-                }
-                let cols = stream.columns();
-                let headers: Vec<String> = cols.iter().map(|c| c.header.to_string()).collect();
-                head.push_str(&markdown_row(&headers));
-                head.push_str(&format!(
-                    "|{}\n",
-                    headers.iter().map(|_| "---|").collect::<String>()
-                ));
-            }
+            Format::Table => w.layout = Some(table_head(stream, &style, &mut head)),
+            Format::Markdown => head = markdown_head(stream),
         }
         w.put(head.as_bytes())?;
         Ok(w)
