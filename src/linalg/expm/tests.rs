@@ -3,6 +3,7 @@
 
 use super::*;
 use nalgebra::DMatrix;
+use nalgebra::linalg::Schur;
 
 // ------------------------------------------------------------------ helpers
 
