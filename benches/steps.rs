@@ -154,10 +154,7 @@ mod analyses {
         let ms: Vec<Method> = all_names()
             .into_iter()
             .map(method)
-            .filter(|m| {
-                m.check_applies(eq, if e.is_first_order() { 0 } else { 1 })
-                    .is_ok()
-            })
+            .filter(|m| m.applies_to(&e).is_ok())
             .collect();
         bencher.bench(|| black_box(limits(&ms, &e, &LimitOptions::default()).unwrap()));
     }

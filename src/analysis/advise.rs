@@ -236,7 +236,7 @@ fn advise_one(
         let r = run(method, eq, &RunPlan::new(h, steps))?;
         let counts = r.counts;
         factorizations = counts.factorizations;
-        let start = eq_start_evals(method);
+        let start = method.start_force_evals();
         evals = Some((counts.force_evals.saturating_sub(start)) / steps * n);
         solves = Some(counts.linear_solves / steps * n);
         if let Some(mode) = &check.visible
@@ -286,15 +286,6 @@ fn advise_one(
     })
 }
 
-/// Force evaluations a stepper spends starting a run (the carried acceleration).
-fn eq_start_evals(method: &Method) -> u64 {
-    use crate::methods::{PartitionedKind, Scheme};
-    match method.scheme {
-        Scheme::Newmark { .. } | Scheme::Partitioned(PartitionedKind::Staggered) => 1,
-        _ => 0,
-    }
-}
-
 /// Advise every method on a scene.
 pub fn advise(
     methods: &[Method],
@@ -313,7 +304,7 @@ pub fn advise(
         ));
     }
     for m in methods {
-        m.check_applies(eq.name(), if eq.is_first_order() { 0 } else { 1 })?;
+        m.applies_to(eq)?;
     }
     let frame = 1.0 / c.fps;
     let kdt = k_max_dt.unwrap_or(frame);

@@ -765,7 +765,7 @@ pub fn measure(c: &Case) -> Result<Expect> {
         Some(name) => AnyEquation::from_name(name, &c.params)?,
         None => spring()?,
     };
-    m.check_applies(eq.name(), if eq.is_first_order() { 0 } else { 1 })?;
+    m.applies_to(&eq)?;
     let a = Analyzer::new(&m, &eq);
     let none = || {
         Error::invalid(

@@ -1194,7 +1194,7 @@ fn forward_euler_monotone(eq: &AnyEquation, simulate: bool) -> Result<Option<f64
 /// All limits of every method on one equation, in parallel across methods.
 pub fn limits(methods: &[Method], eq: &AnyEquation, opts: &LimitOptions) -> Result<LimitsReport> {
     for m in methods {
-        m.check_applies(eq.name(), if eq.is_first_order() { 0 } else { 1 })?;
+        m.applies_to(eq)?;
     }
     let fe_monotone = if eq.is_linear() {
         forward_euler_monotone(eq, false)?

@@ -178,7 +178,7 @@ pub fn order(
     counts: &[u64],
 ) -> Result<OrderReport> {
     for m in methods {
-        m.check_applies(eq.name(), if eq.is_first_order() { 0 } else { 1 })?;
+        m.applies_to(eq)?;
     }
     eq.require_exact("an order study")?;
     let results = methods

@@ -250,7 +250,7 @@ pub fn sweep(
     mut emit: impl FnMut(SweepRow) -> Result<()>,
 ) -> Result<()> {
     for m in methods {
-        m.check_applies(eq.name(), if eq.is_first_order() { 0 } else { 1 })?;
+        m.applies_to(eq)?;
     }
     eq.require_exact("a sweep")?;
     let total = methods.len() * grid.len();

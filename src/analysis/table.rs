@@ -180,7 +180,7 @@ pub fn summary(methods: &[crate::methods::Method]) -> Result<SummaryTable> {
     let spring = AnyEquation::from_name("spring", &Params::default())?;
     let damping = AnyEquation::from_name("damping", &Params::default())?;
     for m in methods {
-        m.check_applies("spring", 1)?;
+        m.applies_to(&spring)?;
     }
     let rows = methods
         .par_iter()

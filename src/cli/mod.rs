@@ -284,11 +284,10 @@ impl MethodArgs {
             beta: self.beta,
             gamma: self.gamma,
         };
-        let nx = eq.map(|e| if e.is_first_order() { 0 } else { 1 });
         let methods = match &self.methods {
             Some(list) => {
                 let mut methods = Method::parse_list(list, &opts)?;
-                if let (Some(e), Some(nx)) = (eq, nx) {
+                if let Some(e) = eq {
                     // `all` and `notes` stand for those of their methods that apply; a method
                     // named on its own must apply.
                     let named: Vec<String> = crate::methods::split_list(list)?
@@ -301,16 +300,16 @@ impl MethodArgs {
                         .collect();
                     for m in &methods {
                         if named.contains(&m.name) {
-                            m.check_applies(e.name(), nx)?;
+                            m.applies_to(e)?;
                         }
                     }
-                    methods.retain(|m| m.check_applies(e.name(), nx).is_ok());
+                    methods.retain(|m| m.applies_to(e).is_ok());
                 }
                 methods
             }
             None => Method::parse_list("notes", &opts)?
                 .into_iter()
-                .filter(|m| nx.is_none_or(|nx| m.check_applies("", nx).is_ok()))
+                .filter(|m| eq.is_none_or(|e| m.applies_to(e).is_ok()))
                 .collect(),
         };
         for m in &methods {

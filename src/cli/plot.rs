@@ -527,8 +527,10 @@ fn region_figure(
         .into());
     }
     if plane == Plane::Complex {
+        // The complex plane is that of the scalar test equation y' = lambda y.
+        let scalar = AnyEquation::from_name("scalar", &Default::default())?;
         for m in methods {
-            m.check_applies("scalar", 0)?;
+            m.applies_to(&scalar)?;
         }
     }
     let window = match &a.window {

@@ -115,10 +115,7 @@ pub fn run(a: SweepArgs) -> anyhow::Result<ExitCode> {
     let steps = step_counts(t_end, &dts)?;
     check_budget("this sweep", &a.budget, &methods, &equation, &steps)?;
     for m in &methods {
-        m.check_applies(
-            equation.name(),
-            if equation.is_first_order() { 0 } else { 1 },
-        )?;
+        m.applies_to(&equation)?;
     }
     equation.require_exact("a sweep")?;
 

@@ -38,8 +38,31 @@ struct Entry {
     name: &'static str,
     aliases: &'static [&'static str],
     update: &'static str,
+    /// Its colour on every figure.
+    colour: [u8; 3],
     build: fn() -> (Scheme, u32, u32),
 }
+
+// Colours of the methods on figures. Okabe & Ito, "Color Universal Design" (2008), and Paul
+// Tol, "Colour schemes" (SRON/EPS/TN/09-002, 2021): sets chosen to stay distinct under the
+// common colour-vision deficiencies. No safe set has fifteen colours, so each series of a figure
+// also has its own dash and marker (by its position: see `report::plot::style`). The methods of
+// the notes (drawn together by default) have the most distinct colours.
+const OI_BLUE: [u8; 3] = [0x00, 0x72, 0xB2];
+const OI_ORANGE: [u8; 3] = [0xE6, 0x9F, 0x00];
+const OI_VERMILLION: [u8; 3] = [0xD5, 0x5E, 0x00];
+const OI_GREEN: [u8; 3] = [0x00, 0x9E, 0x73];
+const OI_PURPLE: [u8; 3] = [0xCC, 0x79, 0xA7];
+const OI_SKY: [u8; 3] = [0x56, 0xB4, 0xE9];
+const TOL_INDIGO: [u8; 3] = [0x33, 0x22, 0x88];
+const TOL_WINE: [u8; 3] = [0x88, 0x22, 0x55];
+const TOL_OLIVE: [u8; 3] = [0x99, 0x99, 0x33];
+const TOL_GREEN: [u8; 3] = [0x11, 0x77, 0x33];
+const TOL_GOLD: [u8; 3] = [0xDD, 0xAA, 0x33];
+const TOL_TEAL: [u8; 3] = [0x44, 0xAA, 0x99];
+const TOL_MAGENTA: [u8; 3] = [0xAA, 0x44, 0x99];
+const TOL_CYAN: [u8; 3] = [0x88, 0xCC, 0xEE];
+const TOL_ROSE: [u8; 3] = [0xCC, 0x66, 0x77];
 
 fn rk(tableau: Tableau, fixed: Option<FixedKind>) -> Scheme {
     Scheme::RungeKutta { tableau, fixed }
@@ -49,6 +72,7 @@ const ENTRIES: &[Entry] = &[
     Entry {
         name: "forward-euler",
         aliases: &["fe", "euler"],
+        colour: OI_BLUE,
         update: "y1 = y0 + h f(y0)",
         build: || {
             (
@@ -61,60 +85,70 @@ const ENTRIES: &[Entry] = &[
     Entry {
         name: "midpoint",
         aliases: &["modified-euler"],
+        colour: OI_ORANGE,
         update: "y1 = y0 + h f(y0 + h/2 f(y0))",
         build: || (rk(Tableau::midpoint(), Some(FixedKind::Midpoint)), 2, 2),
     },
     Entry {
         name: "heun",
         aliases: &["explicit-trapezoidal"],
+        colour: TOL_TEAL,
         update: "y1 = y0 + h/2 (f(y0) + f(y0 + h f(y0)))",
         build: || (rk(Tableau::heun(), Some(FixedKind::Heun)), 2, 2),
     },
     Entry {
         name: "rk3",
         aliases: &["kutta3"],
+        colour: OI_VERMILLION,
         update: "Kutta's third-order tableau",
         build: || (rk(Tableau::rk3(), Some(FixedKind::Rk3)), 3, 3),
     },
     Entry {
         name: "tvd-rk3",
         aliases: &["ssprk3"],
+        colour: OI_GREEN,
         update: "Shu-Osher: convex combinations of Forward Euler steps",
         build: || (rk(Tableau::ssprk3(), Some(FixedKind::Ssprk3)), 3, 3),
     },
     Entry {
         name: "rk4",
         aliases: &["classic-rk4"],
+        colour: OI_PURPLE,
         update: "the classic four-stage tableau",
         build: || (rk(Tableau::rk4(), Some(FixedKind::Rk4)), 4, 4),
     },
     Entry {
         name: "backward-euler",
         aliases: &["be", "implicit-euler"],
+        colour: TOL_INDIGO,
         update: "y1 = y0 + h f(y1)",
         build: || (rk(Tableau::backward_euler(), None), 1, 1),
     },
     Entry {
         name: "trapezoidal",
         aliases: &["trapezoid", "crank-nicolson"],
+        colour: TOL_WINE,
         update: "y1 = y0 + h/2 (f(y0) + f(y1))",
         build: || (rk(Tableau::trapezoidal(), None), 2, 2),
     },
     Entry {
         name: "implicit-midpoint",
         aliases: &["gauss1"],
+        colour: TOL_MAGENTA,
         update: "y1 = y0 + h f((y0 + y1)/2)",
         build: || (rk(Tableau::implicit_midpoint(), None), 2, 2),
     },
     Entry {
         name: "symplectic-euler",
         aliases: &["se", "semi-implicit-euler"],
+        colour: OI_SKY,
         update: "v1 = v0 + h a(x0, v0); x1 = x0 + h v1",
         build: || (Scheme::Partitioned(PartitionedKind::SymplecticEuler), 1, 1),
     },
     Entry {
         name: "symplectic-euler-xv",
         aliases: &["se-xv"],
+        colour: TOL_CYAN,
         update: "x1 = x0 + h v0; v1 = v0 + h a(x1, v0)",
         build: || {
             (
@@ -127,24 +161,28 @@ const ENTRIES: &[Entry] = &[
     Entry {
         name: "staggered-euler",
         aliases: &["staggered", "leapfrog"],
+        colour: TOL_OLIVE,
         update: "v1/2 = v0 + h/2 a0; x(n+1) = x(n) + h v(n+1/2); v(n+3/2) = v(n+1/2) + h a(x(n+1), v(n+1/2)); vN = v(N-1/2) + h/2 a(xN, v(N-1/2))",
         build: || (Scheme::Partitioned(PartitionedKind::Staggered), 2, 1),
     },
     Entry {
         name: "common-explicit",
         aliases: &["common"],
+        colour: TOL_GREEN,
         update: "v1 = v0 + h a(x0, v0); x1 = x0 + h (v0 + v1)/2",
         build: || (Scheme::Partitioned(PartitionedKind::CommonExplicit), 1, 1),
     },
     Entry {
         name: "implicit-compromise",
         aliases: &["compromise"],
+        colour: TOL_GOLD,
         update: "x1 = x0 + h (v0 + v1)/2; v1 = v0 + h a((x0 + x1)/2, v1)",
         build: || (Scheme::ImplicitCompromise, 2, 1),
     },
     Entry {
         name: "newmark",
         aliases: &["newmark-beta"],
+        colour: TOL_ROSE,
         update: "x1 = x0 + h v0 + h^2 ((1/2 - beta) a0 + beta a1); v1 = v0 + h ((1 - gamma) a0 + gamma a1)",
         build: || {
             (
@@ -193,6 +231,20 @@ impl MethodOptions {
             gamma: Some(gamma),
         }
     }
+}
+
+/// The colour of a built-in method on figures, by the name it prints (a method with
+/// parameters, `newmark(beta=0.3,gamma=0.6)`, has its family's colour); None for a name the
+/// catalogue does not know.
+pub fn figure_colour(name: &str) -> Option<[u8; 3]> {
+    let base = name.split('(').next().unwrap_or(name);
+    ENTRIES.iter().find(|e| e.name == base).map(|e| e.colour)
+}
+
+/// Whether a printed name is a built-in method's (the catalogue's names, with or without
+/// parameters).
+pub fn is_catalogue_name(name: &str) -> bool {
+    figure_colour(name).is_some()
 }
 
 fn entry(name: &str) -> Option<&'static Entry> {

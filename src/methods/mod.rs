@@ -13,7 +13,8 @@ mod partitioned;
 pub mod tableau;
 
 pub use catalogue::{
-    Family, MethodInfo, MethodOptions, NOTES_METHODS, all_names, catalogue, expand_list, split_list,
+    Family, MethodInfo, MethodOptions, NOTES_METHODS, all_names, catalogue, expand_list,
+    figure_colour, is_catalogue_name, split_list,
 };
 pub use explicit::{ExplicitRk, FixedRk};
 pub use implicit::{ImplicitCompromise, ImplicitRk, Newmark};
@@ -23,7 +24,7 @@ pub use tableau::{ConstTableau, Tableau};
 
 use serde::Serialize;
 
-use crate::equations::Equation;
+use crate::equations::{AnyEquation, Equation};
 use crate::error::{Error, Result};
 use crate::real::Real;
 
@@ -205,10 +206,24 @@ impl Method {
         }
     }
 
-    /// Whether the method can integrate an equation with `nx` positions; the error names the
-    /// family that can.
-    pub fn check_applies(&self, equation: &str, nx: usize) -> Result<()> {
-        if nx == 0 && self.family() == Family::Partitioned {
+    /// Force evaluations the method spends starting a run: one for a scheme that carries the
+    /// acceleration (or a staggered velocity) from `M a0 = f(x0, v0)`, none otherwise.
+    pub fn start_force_evals(&self) -> u64 {
+        match self.scheme {
+            Scheme::Newmark { .. } | Scheme::Partitioned(PartitionedKind::Staggered) => 1,
+            _ => 0,
+        }
+    }
+
+    /// Whether the method can integrate `equation`; the error names the family that can.
+    pub fn applies_to(&self, equation: &AnyEquation) -> Result<()> {
+        self.check_applies(equation.name(), equation.is_first_order())
+    }
+
+    /// Whether the method can integrate the equation named `equation`, of first order or not;
+    /// the error names the family that can.
+    fn check_applies(&self, equation: &str, first_order: bool) -> Result<()> {
+        if first_order && self.family() == Family::Partitioned {
             return Err(Error::NotApplicable {
                 method: self.name.clone(),
                 equation: equation.to_string(),
@@ -220,7 +235,7 @@ impl Method {
 
     /// Build the stepper for an equation, in the number type `T`.
     pub fn stepper<E: Equation, T: Real>(&self, eq: &E) -> Result<AnyStepper<E, T>> {
-        self.check_applies(eq.summary().name, eq.nx())?;
+        self.check_applies(eq.summary().name, eq.nx() == 0)?;
         use FixedKind::*;
         Ok(match &self.scheme {
             Scheme::RungeKutta {

@@ -29,9 +29,7 @@ fn the_step_loop_allocates_nothing() {
         let eq = AnyEquation::from_name(name, &Params::default()).unwrap();
         for n in all_names() {
             let m = Method::from_name(n, &MethodOptions::default()).unwrap();
-            if m.check_applies(name, if eq.is_first_order() { 0 } else { 1 })
-                .is_err()
-            {
+            if m.applies_to(&eq).is_err() {
                 continue;
             }
             let (short, long) = (allocations(&m, &eq, 10), allocations(&m, &eq, 10_000));

@@ -309,10 +309,7 @@ fn coincident_methods_differ_in_colour_dash_and_marker_and_are_named_together() 
 
 #[test]
 fn a_user_tableau_never_takes_a_built_in_colour() {
-    let builtin: Vec<_> = teq::report::plot::style::BUILTIN_COLORS
-        .iter()
-        .map(|(_, c)| *c)
-        .collect();
+    let builtin = teq::report::plot::style::builtin_colors();
     let c = teq::report::plot::style::series_colors(&["forward-euler", "ssprk54"], &[false, true]);
     assert!(!builtin.contains(&c[1]));
 }

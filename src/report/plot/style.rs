@@ -5,7 +5,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::methods::all_names;
+use crate::methods::{all_names, figure_colour, is_catalogue_name};
 
 /// The font family. PNG text is drawn with DejaVu Sans embedded in the binary, registered under
 /// this name; an SVG names the same font first, then fonts with its metrics, then the generic
@@ -94,45 +94,9 @@ pub fn clean(text: &str) -> String {
         .collect()
 }
 
-// Colours. Okabe & Ito, "Color Universal Design" (2008), and Paul Tol, "Colour schemes"
-// (SRON/EPS/TN/09-002, 2021): sets chosen to stay distinct under the common colour-vision
-// deficiencies. No safe set has fifteen colours, so each series also has its own dash and
-// marker (see [`series_styles`]).
-const OI_BLUE: RGBColor = RGBColor(0x00, 0x72, 0xB2);
-const OI_ORANGE: RGBColor = RGBColor(0xE6, 0x9F, 0x00);
-const OI_VERMILLION: RGBColor = RGBColor(0xD5, 0x5E, 0x00);
-const OI_GREEN: RGBColor = RGBColor(0x00, 0x9E, 0x73);
-const OI_PURPLE: RGBColor = RGBColor(0xCC, 0x79, 0xA7);
-const OI_SKY: RGBColor = RGBColor(0x56, 0xB4, 0xE9);
-const TOL_INDIGO: RGBColor = RGBColor(0x33, 0x22, 0x88);
-const TOL_WINE: RGBColor = RGBColor(0x88, 0x22, 0x55);
-const TOL_OLIVE: RGBColor = RGBColor(0x99, 0x99, 0x33);
-const TOL_GREEN: RGBColor = RGBColor(0x11, 0x77, 0x33);
-const TOL_GOLD: RGBColor = RGBColor(0xDD, 0xAA, 0x33);
-const TOL_TEAL: RGBColor = RGBColor(0x44, 0xAA, 0x99);
-const TOL_MAGENTA: RGBColor = RGBColor(0xAA, 0x44, 0x99);
-const TOL_CYAN: RGBColor = RGBColor(0x88, 0xCC, 0xEE);
-const TOL_ROSE: RGBColor = RGBColor(0xCC, 0x66, 0x77);
-
-/// The colour of each built-in method, the same in every figure. The methods of the notes
-/// (drawn together by default) come first and have the most distinct colours.
-pub const BUILTIN_COLORS: [(&str, RGBColor); 15] = [
-    ("forward-euler", OI_BLUE),
-    ("midpoint", OI_ORANGE),
-    ("rk3", OI_VERMILLION),
-    ("tvd-rk3", OI_GREEN),
-    ("rk4", OI_PURPLE),
-    ("backward-euler", TOL_INDIGO),
-    ("trapezoidal", TOL_WINE),
-    ("symplectic-euler", OI_SKY),
-    ("staggered-euler", TOL_OLIVE),
-    ("common-explicit", TOL_GREEN),
-    ("implicit-compromise", TOL_GOLD),
-    ("heun", TOL_TEAL),
-    ("implicit-midpoint", TOL_MAGENTA),
-    ("symplectic-euler-xv", TOL_CYAN),
-    ("newmark", TOL_ROSE),
-];
+// The colour of each built-in method is part of its description (`methods::figure_colour`),
+// the same in every figure; each series also has its own dash and marker by its position
+// (see [`series_styles`]).
 
 /// Colours of methods that are not built in (tableau files), in the order they appear in a
 /// figure: Tol's medium-contrast dark yellow, dark red and light blue, a dark grey and Tol's
@@ -150,17 +114,17 @@ pub const REFERENCE: RGBColor = RGBColor(0x77, 0x77, 0x77);
 
 /// The colour of a built-in method by name (Newmark with any parameters is Newmark).
 pub fn builtin_color(name: &str) -> Option<RGBColor> {
-    let base = name.split('(').next().unwrap_or(name);
-    BUILTIN_COLORS
-        .iter()
-        .find(|(n, _)| *n == base)
-        .map(|(_, c)| *c)
+    figure_colour(name).map(|[r, g, b]| RGBColor(r, g, b))
+}
+
+/// The colours of the built-in methods, in catalogue order.
+pub fn builtin_colors() -> Vec<RGBColor> {
+    all_names().into_iter().filter_map(builtin_color).collect()
 }
 
 /// Whether a name is a built-in method's (the catalogue's names).
 pub fn is_builtin(name: &str) -> bool {
-    let base = name.split('(').next().unwrap_or(name);
-    all_names().contains(&base)
+    is_catalogue_name(name)
 }
 
 /// The colour of each series: a built-in method's own colour; a user's method (`custom`, or
@@ -753,7 +717,7 @@ mod tests {
 
     #[test]
     fn every_built_in_method_has_its_own_colour_and_users_never_take_one() {
-        let builtin: Vec<RGBColor> = BUILTIN_COLORS.iter().map(|(_, c)| *c).collect();
+        let builtin = builtin_colors();
         for (i, c) in builtin.iter().enumerate() {
             assert!(!builtin[..i].contains(c), "{:?} twice", c);
         }
@@ -769,18 +733,18 @@ mod tests {
     #[test]
     fn a_user_tableau_never_takes_a_built_in_colour() {
         let c = series_colors(&["forward-euler", "ssprk54", "rk4", "dopri5"], &[]);
-        assert_eq!(c[0], OI_BLUE);
-        assert_eq!(c[2], OI_PURPLE);
+        assert_eq!(c[0], RGBColor(0x00, 0x72, 0xB2));
+        assert_eq!(c[2], RGBColor(0xCC, 0x79, 0xA7));
         assert_eq!(c[1], USER_COLORS[0]);
         assert_eq!(c[3], USER_COLORS[1]);
         // A tableau file that calls itself rk4 is still a user's method.
         let c = series_colors(&["rk4", "rk4"], &[false, true]);
-        assert_eq!(c[0], OI_PURPLE);
+        assert_eq!(c[0], RGBColor(0xCC, 0x79, 0xA7));
         assert_eq!(c[1], USER_COLORS[0]);
         // Newmark with parameters is Newmark.
         assert_eq!(
             series_colors(&["newmark(beta=0.3,gamma=0.6)"], &[]),
-            vec![TOL_ROSE]
+            vec![RGBColor(0xCC, 0x66, 0x77)]
         );
     }
 
