@@ -554,9 +554,12 @@ fn analyze_modal(
         return None;
     }
     let blocks = m / n;
-    if !(blocks == 2 || blocks == 3) || cached != (blocks - 2) * n {
+    // A carried acceleration is one exact zero per mode, or (the generalized-alpha family)
+    // none: each mode's block is then a full cubic.
+    if !(blocks == 2 || blocks == 3) || !(cached == (blocks - 2) * n || cached == 0) {
         return None;
     }
+    let per_mode = cached / n;
     if a.iter().any(|v| !v.is_finite()) {
         return Some(FullMap::overflowed(a));
     }
@@ -680,7 +683,7 @@ fn analyze_modal(
         let idx: Vec<usize> = (0..blocks)
             .flat_map(|b| modes.iter().map(move |&j| b * n + j))
             .collect();
-        if modes.len() == 1 && basis.omega[i] == 0.0 {
+        if modes.len() == 1 && basis.omega[i] == 0.0 && per_mode == blocks - 2 {
             // A free mode: a displacement at rest stays (the column of q is e_q: structural,
             // as the force and velocity are zero every stage of every method sees the same
             // state), so its block is triangular after that eigenvector, and the other
@@ -718,7 +721,7 @@ fn analyze_modal(
                 .iter()
                 .flat_map(|&r| idx.iter().map(move |&k| bref[r * m + k]))
                 .collect();
-            let map = super::spectral::analyze(&block, blocks, blocks - 2, scaled, false, explicit);
+            let map = super::spectral::analyze(&block, blocks, per_mode, scaled, false, explicit);
             let mut ok = map.is_stable();
             // A free mode's double root 1 in a Jordan block is the exact flow's `x0 + v0 t`.
             if !ok
@@ -743,7 +746,7 @@ fn analyze_modal(
             .map(|(p, _)| p)
             .collect();
         let gtol = tol.max(modes.iter().map(|&j| noise(j)).fold(0.0, f64::max));
-        let (roots, rho) = coupled_block_roots(&bdd, m, &idx, &free, blocks - 2, scaled, gtol)?;
+        let (roots, rho) = coupled_block_roots(&bdd, m, &idx, &free, per_mode, scaled, gtol)?;
         radius = radius.max(rho);
         stable &= rho.is_finite() && rho <= 1.0 + gtol;
         monotone &= roots.iter().all(|z| {

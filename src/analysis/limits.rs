@@ -20,6 +20,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::fullmap::{self as full, FULL_MAP_MAX};
+use super::overshoot::{Overshoot, overshoot};
 use super::run::{RunPlan, run};
 use super::spectral::{ModeMap, mode_map};
 use super::ssp::ssp_coefficient;
@@ -66,6 +67,12 @@ pub const MONO_STEPS: u64 = 2_000;
 pub const SIMULATED_DOF_MAX: usize = 64;
 /// Scaled steps at which rho_inf is extrapolated (`rho(s) = rho_inf + c/s`).
 pub const RHO_INF_SCALED: [f64; 2] = [1e8, 1e9];
+/// Scaled steps at which rho_inf of a map with a spurious eigenvalue (the generalized-alpha
+/// family: three eigenvalues, none carried) is extrapolated by Aitken's delta-squared: its three
+/// eigenvalues meet in a triple root at infinity, which they approach as `s^(-2/3)` (a Jordan
+/// block of size 3 perturbed by `1/s^2`), too slowly for the `c/s` model; Aitken takes the
+/// power from the three values.
+pub const RHO_INF_SPURIOUS_SCALED: [f64; 3] = [1e10, 1e12, 1e14];
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -175,6 +182,10 @@ pub struct Limit {
     pub rho_inf: Option<f64>,
     /// Which eigenvalues rho_inf is of.
     pub rho_inf_mode: Option<String>,
+    /// rho_inf by the theory (the generalized-alpha family's limit map; labelled theory,
+    /// never used for the measured value); absent for the other methods.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub theory_rho_inf: Option<f64>,
     /// Monotonicity only: C times Forward Euler's measured monotone scaled step, the step up
     /// to which the SSP theory guarantees monotonicity (null for non-Runge-Kutta methods).
     #[serde(serialize_with = "num::opt")]
@@ -219,6 +230,7 @@ impl Limit {
             theory_scaled: None,
             rho_inf: None,
             rho_inf_mode: None,
+            theory_rho_inf: None,
             ssp_bound_scaled: None,
             note: Some(reason.to_string()),
             two_ways: None,
@@ -265,6 +277,11 @@ pub struct LimitsResult {
     /// damping figures, beside the spectral radius (a non-normal Jacobian grows before it
     /// decays), with the exact flow's `max_t ||exp(tJ)||_2`.
     pub transient_growth: Option<full::TransientGrowth>,
+    /// A second-order method's overshoot on the undamped spring (of a system's stiffest mode:
+    /// the figure is of the scaled problem), ten steps at scaled 10, 100 and 1000; absent for
+    /// the other methods and on first-order equations.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub overshoot: Option<Vec<Overshoot>>,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -741,8 +758,19 @@ impl<'a> Analyzer<'a> {
             let (Some(m1), Some(m2)) = (self.mode_map(i, s1)?, self.mode_map(i, s2)?) else {
                 continue;
             };
-            let (r1, r2) = (m1.decaying_radius, m2.decaying_radius);
-            let r = ((s2 * r2 - s1 * r1) / (s2 - s1)).max(0.0);
+            let r = if m1.eigenvalues.len() == 3 {
+                let mut r = [0.0; 3];
+                for (ri, s) in r.iter_mut().zip(RHO_INF_SPURIOUS_SCALED) {
+                    let Some(m) = self.mode_map(i, s)? else {
+                        return Ok(best);
+                    };
+                    *ri = m.decaying_radius;
+                }
+                aitken(r).max(0.0)
+            } else {
+                let (r1, r2) = (m1.decaying_radius, m2.decaying_radius);
+                ((s2 * r2 - s1 * r1) / (s2 - s1)).max(0.0)
+            };
             let label = if mode.kind.neutral() {
                 format!(
                     "{} (the decaying eigenvalue; the position's is 1)",
@@ -926,6 +954,29 @@ impl<'a> Analyzer<'a> {
             } else {
                 (None, None)
             };
+        let theory_rho_inf = rho_inf
+            .and(self.method.alpha())
+            .and_then(|p| theory::alpha_rho_inf(p.coefficients()));
+        if p == Property::Stability
+            && let Some(a) = self.method.alpha()
+        {
+            notes.push(format!(
+                "theory (Chung & Hulbert 1993): {}, {}{}",
+                if a.unconditionally_stable() {
+                    "unconditionally stable"
+                } else {
+                    "not unconditionally stable"
+                },
+                if a.second_order() {
+                    "second order"
+                } else {
+                    "first order"
+                },
+                theory::alpha_rho_inf(a.coefficients())
+                    .map(|r| format!(", rho_inf = {}", num::human(r)))
+                    .unwrap_or_default()
+            ));
+        }
         if let Some(reason) = &self.coupled {
             let how = if self.modal_exact {
                 "the Jacobian's eigenvalues decide this Runge-Kutta method exactly"
@@ -949,6 +1000,7 @@ impl<'a> Analyzer<'a> {
             theory_scaled: m.theory.and_then(|b| b.value()),
             rho_inf,
             rho_inf_mode,
+            theory_rho_inf,
             ssp_bound_scaled: None,
             note: (!notes.is_empty()).then(|| notes.join(". ")),
             two_ways,
@@ -1213,6 +1265,11 @@ pub fn limits(methods: &[Method], eq: &AnyEquation, opts: &LimitOptions) -> Resu
                 damping: a.damping(s, opts.damping_tol)?,
                 ssp_coefficient: m.tableau().map(ssp_coefficient),
                 transient_growth: a.transient_growth(s)?,
+                overshoot: if eq.is_first_order() {
+                    None
+                } else {
+                    overshoot(m)?
+                },
             })
         })
         .collect::<Result<Vec<_>>>()?;
@@ -1247,4 +1304,16 @@ pub fn limits_work(method: &Method, eq: &AnyEquation, simulate: bool) -> f64 {
         0.0
     };
     maps + sims
+}
+
+/// Aitken's delta-squared limit of three values of a sequence that converges geometrically
+/// (`r_k = r + c q^k`); the last value where the differences do not shrink by one ratio (a
+/// sequence already converged to its rounding).
+fn aitken(r: [f64; 3]) -> f64 {
+    let (d1, d2) = (r[1] - r[0], r[2] - r[1]);
+    let q = d2 / d1;
+    if d1 == 0.0 || !(q > 0.0 && q < 0.9) {
+        return r[2];
+    }
+    r[2] + d2 * q / (1.0 - q)
 }

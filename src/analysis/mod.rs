@@ -8,6 +8,7 @@ pub mod figures;
 pub mod fullmap;
 pub mod limits;
 pub mod order;
+pub mod overshoot;
 pub mod run;
 pub mod spectral;
 pub mod ssp;

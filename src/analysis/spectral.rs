@@ -395,6 +395,9 @@ pub fn analyze<T: Real>(
     if m == 2 {
         return roots(entry_quadratic([a[0], a[1], a[2], a[3]], e), neutral);
     }
+    if cached == 0 {
+        return full_cubic(a, e, alpha, neutral);
+    }
     // Both forms bound the same discriminant: the tighter bound decides.
     let carried = carried_quadratic(a, e, alpha);
     let q = match deflate(a, e).map(|(pm, ep)| entry_quadratic(pm, ep)) {
@@ -402,6 +405,111 @@ pub fn analyze<T: Real>(
         _ => carried,
     };
     roots(q, neutral)
+}
+
+/// Eigenvalues and structure of a 3 x 3 map that carries nothing: a scheme that carries an
+/// acceleration which is not a function of the physical state (the generalized-alpha family),
+/// whose third eigenvalue is the spurious root. The characteristic polynomial
+/// `mu^3 - c1 mu^2 + c2 mu - c3` (trace, principal minors, determinant, formed in the probe's
+/// number type) has a real root `r`, found by Newton's iteration in that type from the `f64`
+/// estimate (exactly 1 for a neutral mode: the position's); the other two are the roots of the
+/// quadratic left by deflating it, `mu^2 - (c1 - r) mu + q2`, which decide real or complex,
+/// double and defective as for a 2 x 2 map.
+fn full_cubic<T: Real>(a: &[T], e: f64, alpha: f64, neutral: bool) -> ModeMap {
+    let at = |i: usize, j: usize| a[i * 3 + j];
+    let c1 = at(0, 0) + at(1, 1) + at(2, 2);
+    let minor = |i: usize, j: usize| at(i, i) * at(j, j) - at(i, j) * at(j, i);
+    let c2 = minor(0, 1) + minor(0, 2) + minor(1, 2);
+    let c3 = at(0, 0) * (at(1, 1) * at(2, 2) - at(1, 2) * at(2, 1))
+        - at(0, 1) * (at(1, 0) * at(2, 2) - at(1, 2) * at(2, 0))
+        + at(0, 2) * (at(1, 0) * at(2, 1) - at(1, 1) * at(2, 0));
+    let p = |mu: T| ((mu - c1) * mu + c2) * mu - c3;
+    let dp = |mu: T| (T::from_f64(3.0) * mu - (c1 + c1)) * mu + c2;
+    let r = if neutral {
+        T::one()
+    } else {
+        let mut r = T::from_f64(real_cubic_root(c1.to_f64(), c2.to_f64(), c3.to_f64()));
+        let mut last = p(r).abs();
+        for _ in 0..200 {
+            let d = dp(r);
+            if d.to_f64() == 0.0 {
+                break;
+            }
+            let next = r - p(r) / d;
+            let pn = p(next).abs();
+            if pn.partial_cmp(&last) != Some(std::cmp::Ordering::Less) {
+                break;
+            }
+            (r, last) = (next, pn);
+        }
+        r
+    };
+    let q1 = c1 - r;
+    let q2 = if r.abs() > T::one() {
+        c3 / r
+    } else {
+        c2 - r * q1
+    };
+    let rf = r.to_f64().abs();
+    let (d1, d2) = (
+        3.0 * e * (1.0 + rf),
+        18.0 * alpha * e * (1.0 + rf) * (1.0 + rf),
+    );
+    // A double root mu of the quadratic is a Jordan block when M - mu I has rank 2 beyond
+    // rounding (and mu is not r).
+    let mu = q1 * T::from_f64(0.5);
+    let shifted = |i: usize, j: usize| at(i, j) - if i == j { mu } else { T::zero() };
+    let d_rank = 64.0 * (e + d1);
+    let mut defective = false;
+    for (r0, r1) in [(0, 1), (0, 2), (1, 2)] {
+        for (k0, k1) in [(0, 1), (0, 2), (1, 2)] {
+            let det = shifted(r0, k0) * shifted(r1, k1) - shifted(r0, k1) * shifted(r1, k0);
+            defective |= det.to_f64().abs() > 64.0 * alpha * d_rank;
+        }
+    }
+    let q = Quadratic {
+        c1: q1,
+        c2: q2,
+        disc: q1 * q1 - T::from_f64(4.0) * q2,
+        d1,
+        d2,
+        d_disc: 2.0 * q1.to_f64().abs() * d1 + 4.0 * d2,
+        defective_if_double: defective,
+    };
+    let mut out = roots(q, false);
+    let pair_radius = out.radius;
+    // The real root moves by at most the polynomial's rounding over its slope.
+    let slope = dp(r).to_f64().abs();
+    let poly_err = 18.0 * alpha * e * (1.0 + rf).powi(3);
+    let tol_r = poly_err / slope.max(poly_err.sqrt());
+    out.tol = out.tol.max(tol_r);
+    out.excess = out.excess.max((r.abs() - T::one()).to_f64());
+    out.eigenvalues.push(Complex::new(r.to_f64(), 0.0));
+    out.radius = pair_radius.max(rf);
+    out.decaying_radius = if neutral { pair_radius } else { out.radius };
+    out
+}
+
+/// A real root of `mu^3 - c1 mu^2 + c2 mu - c3` in `f64` (Cardano; of the three real roots,
+/// the largest in modulus), the start of Newton's iteration.
+fn real_cubic_root(c1: f64, c2: f64, c3: f64) -> f64 {
+    let (a, b, c) = (-c1, c2, -c3);
+    let p = b - a * a / 3.0;
+    let q = 2.0 * a * a * a / 27.0 - a * b / 3.0 + c;
+    let disc = 0.25 * q * q + p * p * p / 27.0;
+    let t = if disc >= 0.0 {
+        let s = disc.sqrt();
+        (-0.5 * q + s).cbrt() + (-0.5 * q - s).cbrt()
+    } else {
+        let m = 2.0 * (-p / 3.0).sqrt();
+        let th = (3.0 * q / (p * m)).clamp(-1.0, 1.0).acos() / 3.0;
+        (0..3)
+            .map(|k| m * (th - 2.0 * std::f64::consts::PI * k as f64 / 3.0).cos())
+            .max_by(|x, y| (x - a / 3.0).abs().total_cmp(&(y - a / 3.0).abs()))
+            .unwrap_or(0.0)
+    };
+    let r = t - a / 3.0;
+    if r.is_finite() { r } else { 0.0 }
 }
 
 /// The physical quadratic of a 3 x 3 map with one carried zero when it cannot be deflated
@@ -653,5 +761,39 @@ mod tests {
                 "{name}: {map:?}"
             );
         }
+    }
+
+    #[test]
+    fn a_full_cubic_map_gives_its_three_eigenvalues() {
+        // A 3 x 3 map with eigenvalues 0.5 +- 0.5i and -0.9, similar to its block form by an
+        // upper-triangular change of basis: no carried zero.
+        let b = [[0.5, 0.5, 0.0], [-0.5, 0.5, 0.0], [0.0, 0.0, -0.9]];
+        let t = [[1.0, 2.0, -1.0], [0.0, 1.0, 3.0], [0.0, 0.0, 1.0]];
+        let ti = [[1.0, -2.0, 7.0], [0.0, 1.0, -3.0], [0.0, 0.0, 1.0]];
+        let mut a = [Dd::zero(); 9];
+        for i in 0..3 {
+            for j in 0..3 {
+                let mut s = Dd::zero();
+                for k in 0..3 {
+                    for l in 0..3 {
+                        s += Dd::from_f64(t[i][k] * b[k][l] * ti[l][j]);
+                    }
+                }
+                a[i * 3 + j] = s;
+            }
+        }
+        let map = analyze(&a, 3, 0, 1.0, false, false);
+        assert_eq!(map.eigenvalues.len(), 3, "{map:?}");
+        assert!((map.radius - 0.9).abs() < 1e-15, "{map:?}");
+        let mu = map.oscillating().unwrap();
+        assert!(
+            (mu.re - 0.5).abs() < 1e-15 && (mu.im - 0.5).abs() < 1e-15,
+            "{map:?}"
+        );
+        assert!(
+            (map.modulus2_minus_1.unwrap() + 0.5).abs() < 1e-15,
+            "{map:?}"
+        );
+        assert!(map.is_stable() && !map.real);
     }
 }

@@ -61,11 +61,15 @@ pub fn map(method: &Method, mode: &ModeKind, s: f64) -> Option<ModeMap> {
     let ModeKind::Second { k, d } = unit else {
         return None;
     };
+    if let Some(p) = method.alpha() {
+        let m = alpha_matrix(p.coefficients::<Dd>(), k, d, s)?;
+        return Some(analyze(&m, 3, 0, s, unit.neutral(), false));
+    }
     let m: [[Dd; 2]; 2] = match method.scheme {
         Scheme::Partitioned(kind) => partitioned_matrix(kind, k, d, s),
         Scheme::ImplicitCompromise => compromise_matrix(k, d, s),
         Scheme::Newmark { beta, gamma } => newmark_matrix(beta, gamma, k, d, s)?,
-        Scheme::RungeKutta { .. } => return None,
+        Scheme::RungeKutta { .. } | Scheme::Alpha(_) => return None,
     };
     let flat = [m[0][0], m[0][1], m[1][0], m[1][1]];
     // The partitioned schemes are explicit; the compromise and Newmark solve.
@@ -176,6 +180,65 @@ pub fn decaying_radius(eig: &[Complex<f64>], neutral: bool) -> f64 {
         r.remove(i);
     }
     r.into_iter().fold(0.0, f64::max)
+}
+
+/// The one-step matrix on `(x, v, a)` of the generalized-alpha family for `a = -k x - d v`,
+/// from its defining formulas (Chung & Hulbert 1993): with `a1` from the balance
+/// `(1 - am) a1 + am a0 = -k ((1 - af) x1 + af x0) - d ((1 - af) v1 + af v0)` and Newmark's
+/// `x1 = x0 + h v0 + h^2 ((1/2 - b) a0 + b a1)`, `v1 = v0 + h ((1 - g) a0 + g a1)`,
+/// `D a1 = -k x0 - (k (1 - af) h + d) v0 - (am + k (1 - af) h^2 (1/2 - b) + d (1 - af) h (1 - g)) a0`,
+/// `D = 1 - am + (1 - af) (k b h^2 + d g h)`. Row-major, in double-double.
+pub fn alpha_matrix(c: [Dd; 4], k: f64, d: f64, h: f64) -> Option<[Dd; 9]> {
+    let [am, af, b, g] = c;
+    let (k, d, h, one, half) = (dd(k), dd(d), dd(h), Dd::one(), dd(0.5));
+    let f = one - af;
+    let den = one - am + f * (k * b * h * h + d * g * h);
+    if den.to_f64() == 0.0 {
+        return None;
+    }
+    let ra = [
+        -k / den,
+        -(k * f * h + d) / den,
+        -(am + k * f * h * h * (half - b) + d * f * h * (one - g)) / den,
+    ];
+    let (h2b, hg) = (h * h * b, h * g);
+    Some([
+        one + h2b * ra[0],
+        h + h2b * ra[1],
+        h * h * (half - b) + h2b * ra[2],
+        hg * ra[0],
+        one + hg * ra[1],
+        h * (one - g) + hg * ra[2],
+        ra[0],
+        ra[1],
+        ra[2],
+    ])
+}
+
+/// rho_inf of the generalized-alpha family by the theory: the largest modulus of the
+/// eigenvalues of its map's limit as `h -> infinity` on the undamped oscillator. On
+/// `(x, h v, h^2 a)` the balance becomes `(1 - af) x1 + af x0 = 0` in the limit, so the limit
+/// map is block triangular: the eigenvalue `-af / (1 - af)` of the position, and the pair of
+/// `mu^2 - T mu + P`, `T = (2 b - g - 1/2) / b`, `P = (1/2 + b - g) / b`, of `(h v, h^2 a)`
+/// (Chung & Hulbert's optimal parameters make the three equal to `-rho_inf`). None where the
+/// limit does not exist (`b = 0`, or `af = 1`).
+pub fn alpha_rho_inf(c: [Dd; 4]) -> Option<f64> {
+    let [_, af, b, g] = c;
+    let (one, half) = (Dd::one(), dd(0.5));
+    if b.to_f64() <= 0.0 || af.to_f64() >= 1.0 {
+        return None;
+    }
+    let lx = (af / (one - af)).abs();
+    let (t, p) = ((b + b - g - half) / b, (half + b - g) / b);
+    // In double-double: the optimal sets make the pair a double root, where the discriminant
+    // vanishes and its square root would turn f64 rounding into 1e-8.
+    let disc = t * t - dd(4.0) * p;
+    let pair = if disc < Dd::zero() {
+        p.sqrt()
+    } else {
+        half * (t.abs() + disc.sqrt())
+    };
+    Some(lx.to_f64().max(pair.to_f64()))
 }
 
 #[cfg(test)]

@@ -5,6 +5,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
+use super::alpha::{self, AlphaFamily, AlphaParams};
 use super::{FixedKind, Method, PartitionedKind, Scheme, Tableau, tableau};
 use crate::error::{Error, Result};
 
@@ -40,7 +41,19 @@ struct Entry {
     update: &'static str,
     /// Its colour on every figure.
     colour: [u8; 3],
+    /// The parameters its name takes.
+    takes: Takes,
     build: fn() -> (Scheme, u32, u32),
+}
+
+/// The parameters a method's name takes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Takes {
+    Nothing,
+    /// `beta`, `gamma` (also as the `--beta`, `--gamma` shorthand).
+    Newmark,
+    /// A member of the generalized-alpha family ([`alpha::parse`]).
+    Alpha(AlphaFamily),
 }
 
 // Colours of the methods on figures. Okabe & Ito, "Color Universal Design" (2008), and Paul
@@ -63,6 +76,11 @@ const TOL_TEAL: [u8; 3] = [0x44, 0xAA, 0x99];
 const TOL_MAGENTA: [u8; 3] = [0xAA, 0x44, 0x99];
 const TOL_CYAN: [u8; 3] = [0x88, 0xCC, 0xEE];
 const TOL_ROSE: [u8; 3] = [0xCC, 0x66, 0x77];
+// Tol's vibrant set, for the generalized-alpha family and the central difference.
+const TOL_ORANGE: [u8; 3] = [0xEE, 0x77, 0x33];
+const TOL_VIBRANT_TEAL: [u8; 3] = [0x00, 0x99, 0x88];
+const TOL_VIBRANT_MAGENTA: [u8; 3] = [0xEE, 0x33, 0x77];
+const TOL_VIBRANT_BLUE: [u8; 3] = [0x00, 0x77, 0xBB];
 
 fn rk(tableau: Tableau, fixed: Option<FixedKind>) -> Scheme {
     Scheme::RungeKutta { tableau, fixed }
@@ -73,6 +91,7 @@ const ENTRIES: &[Entry] = &[
         name: "forward-euler",
         aliases: &["fe", "euler"],
         colour: OI_BLUE,
+        takes: Takes::Nothing,
         update: "y1 = y0 + h f(y0)",
         build: || {
             (
@@ -86,6 +105,7 @@ const ENTRIES: &[Entry] = &[
         name: "midpoint",
         aliases: &["modified-euler"],
         colour: OI_ORANGE,
+        takes: Takes::Nothing,
         update: "y1 = y0 + h f(y0 + h/2 f(y0))",
         build: || (rk(Tableau::midpoint(), Some(FixedKind::Midpoint)), 2, 2),
     },
@@ -93,6 +113,7 @@ const ENTRIES: &[Entry] = &[
         name: "heun",
         aliases: &["explicit-trapezoidal"],
         colour: TOL_TEAL,
+        takes: Takes::Nothing,
         update: "y1 = y0 + h/2 (f(y0) + f(y0 + h f(y0)))",
         build: || (rk(Tableau::heun(), Some(FixedKind::Heun)), 2, 2),
     },
@@ -100,6 +121,7 @@ const ENTRIES: &[Entry] = &[
         name: "rk3",
         aliases: &["kutta3"],
         colour: OI_VERMILLION,
+        takes: Takes::Nothing,
         update: "Kutta's third-order tableau",
         build: || (rk(Tableau::rk3(), Some(FixedKind::Rk3)), 3, 3),
     },
@@ -107,6 +129,7 @@ const ENTRIES: &[Entry] = &[
         name: "tvd-rk3",
         aliases: &["ssprk3"],
         colour: OI_GREEN,
+        takes: Takes::Nothing,
         update: "Shu-Osher: convex combinations of Forward Euler steps",
         build: || (rk(Tableau::ssprk3(), Some(FixedKind::Ssprk3)), 3, 3),
     },
@@ -114,6 +137,7 @@ const ENTRIES: &[Entry] = &[
         name: "rk4",
         aliases: &["classic-rk4"],
         colour: OI_PURPLE,
+        takes: Takes::Nothing,
         update: "the classic four-stage tableau",
         build: || (rk(Tableau::rk4(), Some(FixedKind::Rk4)), 4, 4),
     },
@@ -121,6 +145,7 @@ const ENTRIES: &[Entry] = &[
         name: "backward-euler",
         aliases: &["be", "implicit-euler"],
         colour: TOL_INDIGO,
+        takes: Takes::Nothing,
         update: "y1 = y0 + h f(y1)",
         build: || (rk(Tableau::backward_euler(), None), 1, 1),
     },
@@ -128,6 +153,7 @@ const ENTRIES: &[Entry] = &[
         name: "trapezoidal",
         aliases: &["trapezoid", "crank-nicolson"],
         colour: TOL_WINE,
+        takes: Takes::Nothing,
         update: "y1 = y0 + h/2 (f(y0) + f(y1))",
         build: || (rk(Tableau::trapezoidal(), None), 2, 2),
     },
@@ -135,6 +161,7 @@ const ENTRIES: &[Entry] = &[
         name: "implicit-midpoint",
         aliases: &["gauss1"],
         colour: TOL_MAGENTA,
+        takes: Takes::Nothing,
         update: "y1 = y0 + h f((y0 + y1)/2)",
         build: || (rk(Tableau::implicit_midpoint(), None), 2, 2),
     },
@@ -142,6 +169,7 @@ const ENTRIES: &[Entry] = &[
         name: "symplectic-euler",
         aliases: &["se", "semi-implicit-euler"],
         colour: OI_SKY,
+        takes: Takes::Nothing,
         update: "v1 = v0 + h a(x0, v0); x1 = x0 + h v1",
         build: || (Scheme::Partitioned(PartitionedKind::SymplecticEuler), 1, 1),
     },
@@ -149,6 +177,7 @@ const ENTRIES: &[Entry] = &[
         name: "symplectic-euler-xv",
         aliases: &["se-xv"],
         colour: TOL_CYAN,
+        takes: Takes::Nothing,
         update: "x1 = x0 + h v0; v1 = v0 + h a(x1, v0)",
         build: || {
             (
@@ -162,6 +191,7 @@ const ENTRIES: &[Entry] = &[
         name: "staggered-euler",
         aliases: &["staggered", "leapfrog"],
         colour: TOL_OLIVE,
+        takes: Takes::Nothing,
         update: "v1/2 = v0 + h/2 a0; x(n+1) = x(n) + h v(n+1/2); v(n+3/2) = v(n+1/2) + h a(x(n+1), v(n+1/2)); vN = v(N-1/2) + h/2 a(xN, v(N-1/2))",
         build: || (Scheme::Partitioned(PartitionedKind::Staggered), 2, 1),
     },
@@ -169,6 +199,7 @@ const ENTRIES: &[Entry] = &[
         name: "common-explicit",
         aliases: &["common"],
         colour: TOL_GREEN,
+        takes: Takes::Nothing,
         update: "v1 = v0 + h a(x0, v0); x1 = x0 + h (v0 + v1)/2",
         build: || (Scheme::Partitioned(PartitionedKind::CommonExplicit), 1, 1),
     },
@@ -176,6 +207,7 @@ const ENTRIES: &[Entry] = &[
         name: "implicit-compromise",
         aliases: &["compromise"],
         colour: TOL_GOLD,
+        takes: Takes::Nothing,
         update: "x1 = x0 + h (v0 + v1)/2; v1 = v0 + h a((x0 + x1)/2, v1)",
         build: || (Scheme::ImplicitCompromise, 2, 1),
     },
@@ -183,11 +215,53 @@ const ENTRIES: &[Entry] = &[
         name: "newmark",
         aliases: &["newmark-beta"],
         colour: TOL_ROSE,
+        takes: Takes::Newmark,
         update: "x1 = x0 + h v0 + h^2 ((1/2 - beta) a0 + beta a1); v1 = v0 + h ((1 - gamma) a0 + gamma a1)",
         build: || {
             (
                 Scheme::Newmark {
                     beta: 0.25,
+                    gamma: 0.5,
+                },
+                2,
+                2,
+            )
+        },
+    },
+    Entry {
+        name: "generalized-alpha",
+        aliases: &["chung-hulbert", "gen-alpha"],
+        colour: TOL_ORANGE,
+        takes: Takes::Alpha(AlphaFamily::Generalized),
+        update: "M a(n+1-alpha_m) + D v(n+1-alpha_f) + K x(n+1-alpha_f) = 0, y(n+1-alpha) = (1-alpha) y(n+1) + alpha y(n); Newmark's x1, v1; from rho_inf: alpha_m = (2 rho_inf - 1)/(rho_inf + 1), alpha_f = rho_inf/(rho_inf + 1), gamma = 1/2 - alpha_m + alpha_f, beta = (1 - alpha_m + alpha_f)^2/4",
+        build: || (Scheme::Alpha(AlphaParams::GeneralizedRho(0.8)), 2, 2),
+    },
+    Entry {
+        name: "hht-alpha",
+        aliases: &["hht"],
+        colour: TOL_VIBRANT_TEAL,
+        takes: Takes::Alpha(AlphaFamily::Hht),
+        update: "generalized-alpha with alpha_m = 0, alpha_f = (1 - rho_inf)/(1 + rho_inf) = -alpha, gamma = 1/2 + alpha_f, beta = (1 + alpha_f)^2/4",
+        build: || (Scheme::Alpha(AlphaParams::HhtRho(0.8)), 2, 2),
+    },
+    Entry {
+        name: "wbz-alpha",
+        aliases: &["bossak", "wbz"],
+        colour: TOL_VIBRANT_MAGENTA,
+        takes: Takes::Alpha(AlphaFamily::Wbz),
+        update: "generalized-alpha with alpha_f = 0, alpha_m = (rho_inf - 1)/(rho_inf + 1), gamma = 1/2 - alpha_m, beta = (1 - alpha_m)^2/4",
+        build: || (Scheme::Alpha(AlphaParams::WbzRho(0.8)), 2, 2),
+    },
+    Entry {
+        name: "central-difference",
+        aliases: &[],
+        colour: TOL_VIBRANT_BLUE,
+        takes: Takes::Nothing,
+        update: "Newmark with beta = 0, gamma = 1/2: x1 = x0 + h v0 + h^2/2 a0; v1 = v0 + h (a0 + a1)/2 (a solve with M + h/2 D)",
+        build: || {
+            (
+                Scheme::Newmark {
+                    beta: 0.0,
                     gamma: 0.5,
                 },
                 2,
@@ -292,72 +366,37 @@ impl Method {
             ),
         })?;
         let (mut scheme, mut order, mut order_damped) = (entry.build)();
-        let is_newmark = matches!(scheme, Scheme::Newmark { .. });
-        if !params.is_empty() && !is_newmark {
+        let mut warnings = Vec::new();
+        if !params.is_empty() && entry.takes == Takes::Nothing {
             return Err(Error::invalid(
                 "--methods",
                 full,
                 format!(
-                    "{} takes no parameters (only newmark does: newmark(beta=B,gamma=G))",
+                    "{} takes no parameters (newmark(beta=B,gamma=G), generalized-alpha, \
+                     hht-alpha and wbz-alpha do)",
                     entry.name
                 ),
             ));
         }
-        if let Some((k, _)) = params.iter().find(|(k, _)| k != "beta" && k != "gamma") {
-            return Err(Error::invalid(
-                "--methods",
-                full,
-                format!(
-                    "newmark has no parameter '{}'; its parameters are beta (>= 0, default 0.25) \
-                     and gamma (>= 0, default 0.5)",
-                    crate::text::value(k)
-                ),
-            ));
-        }
-        if let Scheme::Newmark { beta, gamma } = &mut scheme {
-            // Parameters in the name describe the method whole; the flags are a shorthand for
-            // a plain `newmark`.
-            let given = |k: &str| params.iter().find(|(q, _)| q == k).map(|p| p.1);
-            let (b, g) = if params.is_empty() {
-                (opts.beta.unwrap_or(0.25), opts.gamma.unwrap_or(0.5))
-            } else {
-                (given("beta").unwrap_or(0.25), given("gamma").unwrap_or(0.5))
-            };
-            for (key, v, flag) in [("beta", b, "--beta"), ("gamma", g, "--gamma")] {
-                if !(v.is_finite() && v >= 0.0) {
-                    return Err(if params.is_empty() {
-                        Error::invalid(flag, v, "a finite number >= 0")
-                    } else {
-                        Error::invalid(
-                            "--methods",
-                            full,
-                            format!("newmark's {key} is a finite number >= 0"),
-                        )
-                    });
-                }
+        let name = match entry.takes {
+            Takes::Nothing => entry.name.to_string(),
+            Takes::Alpha(family) => {
+                let (p, printed) = alpha::parse(family, entry.name, full, &params)?;
+                order = if p.second_order() { 2 } else { 1 };
+                order_damped = order;
+                warnings = alpha::warnings(&p, &printed);
+                scheme = Scheme::Alpha(p);
+                printed
             }
-            (*beta, *gamma) = (b, g);
-            // Newmark is second order exactly when gamma = 1/2 (Hughes, *The Finite Element
-            // Method*, 9.1); otherwise first order.
-            order = if g == 0.5 { 2 } else { 1 };
-            order_damped = order;
-        }
-        let name = match scheme {
-            Scheme::Newmark { beta, gamma } if (beta, gamma) != (0.25, 0.5) => {
-                format!(
-                    "newmark(beta={},gamma={})",
-                    crate::num::Num(beta),
-                    crate::num::Num(gamma)
-                )
-            }
-            _ => entry.name.to_string(),
+            Takes::Newmark => newmark(&mut scheme, full, &params, opts, &mut order)?,
         };
+        order_damped = order_damped.min(order);
         Ok(Method {
             name,
             scheme,
             order: Some(order),
             order_damped: Some(order_damped),
-            warnings: Vec::new(),
+            warnings,
             source: None,
         })
     }
@@ -373,7 +412,7 @@ impl Method {
         let newmark = names
             .iter()
             .zip(&methods)
-            .any(|(n, m)| matches!(m.scheme, Scheme::Newmark { .. }) && !n.contains('('));
+            .any(|(n, _)| !n.contains('(') && entry(n).is_some_and(|e| e.takes == Takes::Newmark));
         for (flag, v) in [("--beta", opts.beta), ("--gamma", opts.gamma)] {
             if let Some(v) = v
                 && !newmark
@@ -423,6 +462,62 @@ impl Method {
             },
         }
     }
+}
+
+/// Newmark's parameters from the name (or the `--beta`, `--gamma` shorthand of a plain
+/// `newmark`): fills the scheme and its order, and returns the name teq prints.
+fn newmark(
+    scheme: &mut Scheme,
+    full: &str,
+    params: &[(String, f64)],
+    opts: &MethodOptions,
+    order: &mut u32,
+) -> Result<String> {
+    if let Some((k, _)) = params.iter().find(|(k, _)| k != "beta" && k != "gamma") {
+        return Err(Error::invalid(
+            "--methods",
+            full,
+            format!(
+                "newmark has no parameter '{}'; its parameters are beta (>= 0, default 0.25) \
+                 and gamma (>= 0, default 0.5)",
+                crate::text::value(k)
+            ),
+        ));
+    }
+    // Parameters in the name describe the method whole; the flags are a shorthand for a plain
+    // `newmark`.
+    let given = |k: &str| params.iter().find(|(q, _)| q == k).map(|p| p.1);
+    let (b, g) = if params.is_empty() {
+        (opts.beta.unwrap_or(0.25), opts.gamma.unwrap_or(0.5))
+    } else {
+        (given("beta").unwrap_or(0.25), given("gamma").unwrap_or(0.5))
+    };
+    for (key, v, flag) in [("beta", b, "--beta"), ("gamma", g, "--gamma")] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(if params.is_empty() {
+                Error::invalid(flag, v, "a finite number >= 0")
+            } else {
+                Error::invalid(
+                    "--methods",
+                    full,
+                    format!("newmark's {key} is a finite number >= 0"),
+                )
+            });
+        }
+    }
+    *scheme = Scheme::Newmark { beta: b, gamma: g };
+    // Newmark is second order exactly when gamma = 1/2 (Hughes, *The Finite Element Method*,
+    // 9.1); otherwise first order.
+    *order = if g == 0.5 { 2 } else { 1 };
+    Ok(if (b, g) != (0.25, 0.5) {
+        format!(
+            "newmark(beta={},gamma={})",
+            crate::num::Num(b),
+            crate::num::Num(g)
+        )
+    } else {
+        "newmark".to_string()
+    })
 }
 
 /// The entries of a comma-separated method list, trimmed, splitting only at the commas

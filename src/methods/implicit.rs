@@ -38,11 +38,14 @@ pub const NEWTON_MAX_ITER: u32 = 50;
 /// solved as one coupled system of size s n.
 pub(crate) struct StageSolver<E: Equation, T: Real> {
     s: usize,
-    nx: usize,
+    pub(super) nx: usize,
     nv: usize,
     cx: Vec<f64>,
     cv: Vec<f64>,
     ct: Vec<f64>,
+    /// `cx` and `cv` in the number type, where a method forms them there
+    /// ([`StageSolver::with_coefficients`]).
+    cx_t: Option<(Vec<T>, Vec<T>)>,
     /// `h^2 cx` and `h cv`, formed in the number type so that a double-double probe is the
     /// map of exactly this step (products rounded in f64 would perturb the method).
     hcx: Vec<T>,
@@ -83,6 +86,7 @@ impl<E: Equation, T: Real> StageSolver<E, T> {
             cx,
             cv,
             ct,
+            cx_t: None,
             h: 0.0,
             linear: false,
             triangular,
@@ -95,6 +99,14 @@ impl<E: Equation, T: Real> StageSolver<E, T> {
             factors,
             _e: PhantomData,
         }
+    }
+
+    /// Use `cx` and `cv` formed in the number type (the `f64` ones given to `new` are their
+    /// roundings, and decide only which coefficients are zero): a coefficient that is a
+    /// rational function of the method's parameters keeps its relations to the others.
+    pub fn with_coefficients(mut self, cx: Vec<T>, cv: Vec<T>) -> Self {
+        self.cx_t = Some((cx, cv));
+        self
     }
 
     /// Whether stage i of a triangular system is explicit (zero diagonal coefficients).
@@ -112,11 +124,20 @@ impl<E: Equation, T: Real> StageSolver<E, T> {
     pub fn prepare(&mut self, eq: &E, h: f64, counts: &mut Counts) -> Result<(), StepError> {
         self.h = h;
         let ht = T::from_f64(h);
-        for (hc, c) in self.hcx.iter_mut().zip(&self.cx) {
-            *hc = ht * ht * T::from_f64(*c);
-        }
-        for (hc, c) in self.hcv.iter_mut().zip(&self.cv) {
-            *hc = ht * T::from_f64(*c);
+        if let Some((cx, cv)) = &self.cx_t {
+            for (hc, c) in self.hcx.iter_mut().zip(cx) {
+                *hc = ht * ht * *c;
+            }
+            for (hc, c) in self.hcv.iter_mut().zip(cv) {
+                *hc = ht * *c;
+            }
+        } else {
+            for (hc, c) in self.hcx.iter_mut().zip(&self.cx) {
+                *hc = ht * ht * T::from_f64(*c);
+            }
+            for (hc, c) in self.hcv.iter_mut().zip(&self.cv) {
+                *hc = ht * T::from_f64(*c);
+            }
         }
         self.linear = eq.is_linear();
         self.w.fill(T::zero());

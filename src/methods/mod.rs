@@ -6,12 +6,14 @@
 //! their stage loops unroll); the partitioned second-order schemes of the notes (slides 21-27)
 //! are a handful of update formulas. The analysis never matches on a method's name.
 
+mod alpha;
 mod catalogue;
 mod explicit;
 mod implicit;
 mod partitioned;
 pub mod tableau;
 
+pub use alpha::{AlphaFamily, AlphaParams, GeneralizedAlpha};
 pub use catalogue::{
     Family, MethodInfo, MethodOptions, NOTES_METHODS, all_names, catalogue, expand_list,
     figure_colour, is_catalogue_name, split_list,
@@ -144,6 +146,8 @@ pub enum Scheme {
         beta: f64,
         gamma: f64,
     },
+    /// The generalized-alpha family (Chung & Hulbert 1993; HHT, WBZ).
+    Alpha(AlphaParams),
 }
 
 /// The built-in explicit tableaux with compile-time steppers.
@@ -187,6 +191,7 @@ impl Method {
             Scheme::Partitioned(_) => false,
             Scheme::ImplicitCompromise => true,
             Scheme::Newmark { beta, gamma } => *beta != 0.0 || *gamma != 0.0,
+            Scheme::Alpha(_) => true,
         }
     }
 
@@ -194,6 +199,14 @@ impl Method {
     pub fn tableau(&self) -> Option<&Tableau> {
         match &self.scheme {
             Scheme::RungeKutta { tableau, .. } => Some(tableau),
+            _ => None,
+        }
+    }
+
+    /// The parameters of a member of the generalized-alpha family.
+    pub fn alpha(&self) -> Option<&AlphaParams> {
+        match &self.scheme {
+            Scheme::Alpha(p) => Some(p),
             _ => None,
         }
     }
@@ -210,7 +223,9 @@ impl Method {
     /// acceleration (or a staggered velocity) from `M a0 = f(x0, v0)`, none otherwise.
     pub fn start_force_evals(&self) -> u64 {
         match self.scheme {
-            Scheme::Newmark { .. } | Scheme::Partitioned(PartitionedKind::Staggered) => 1,
+            Scheme::Newmark { .. }
+            | Scheme::Alpha(_)
+            | Scheme::Partitioned(PartitionedKind::Staggered) => 1,
             _ => 0,
         }
     }
@@ -270,6 +285,7 @@ impl Method {
                 AnyStepper::ImplicitCompromise(ImplicitCompromise::new(eq))
             }
             Scheme::Newmark { beta, gamma } => AnyStepper::Newmark(Newmark::new(*beta, *gamma, eq)),
+            Scheme::Alpha(p) => AnyStepper::GeneralizedAlpha(GeneralizedAlpha::new(*p, eq)),
         })
     }
 }
@@ -291,6 +307,7 @@ pub enum AnyStepper<E: Equation, T: Real> {
     Staggered(Staggered<E, T>),
     ImplicitCompromise(ImplicitCompromise<E, T>),
     Newmark(Newmark<E, T>),
+    GeneralizedAlpha(GeneralizedAlpha<E, T>),
 }
 
 /// Binds `$s` to the concrete stepper inside an [`AnyStepper`] and evaluates `$body`.
@@ -312,6 +329,7 @@ macro_rules! with_stepper {
             $crate::methods::AnyStepper::Staggered(mut $s) => $body,
             $crate::methods::AnyStepper::ImplicitCompromise(mut $s) => $body,
             $crate::methods::AnyStepper::Newmark(mut $s) => $body,
+            $crate::methods::AnyStepper::GeneralizedAlpha(mut $s) => $body,
         }
     };
 }

@@ -118,6 +118,10 @@ fn exact_on_constant_acceleration_where_the_notes_say_so() {
         "common-explicit",
         "implicit-compromise",
         "newmark",
+        "generalized-alpha",
+        "hht-alpha",
+        "wbz-alpha",
+        "central-difference",
     ];
     let first = [
         "forward-euler",

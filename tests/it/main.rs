@@ -6,6 +6,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 mod alloc;
+mod alpha_methods;
 mod bad_inputs;
 mod baselines;
 mod bounded;
