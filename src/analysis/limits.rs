@@ -22,7 +22,7 @@ use serde::Serialize;
 use super::fullmap::{self as full, FULL_MAP_MAX};
 use super::overshoot::{Overshoot, overshoot};
 use super::run::{RunPlan, run};
-use super::spectral::{ModeMap, mode_map};
+use super::spectral::{self, ModeMap, mode_map};
 use super::ssp::ssp_coefficient;
 use super::theory;
 use crate::equations::{AnyEquation, EquationSummary, Mode, ModeKind, Spectral};
@@ -747,6 +747,23 @@ impl<'a> Analyzer<'a> {
         )
     }
 
+    /// rho_inf of the generalized-alpha family by the theory, over the modes as [`Self::rho_inf`]
+    /// takes them: an oscillating mode's limit is the undamped oscillator's
+    /// ([`theory::alpha_rho_inf`]), a damper's (`K = 0`) the limit of its velocity and
+    /// acceleration ([`theory::alpha_rho_inf_damper`]).
+    fn alpha_rho_inf_theory(&self, p: &crate::methods::AlphaParams) -> Option<f64> {
+        let c = p.coefficients();
+        self.modes()
+            .iter()
+            .filter(|m| m.kind.rate().is_some())
+            .filter_map(|m| match m.kind {
+                ModeKind::Second { k: 0.0, .. } => theory::alpha_rho_inf_damper(c),
+                ModeKind::Second { .. } => theory::alpha_rho_inf(c),
+                ModeKind::First { .. } => None,
+            })
+            .reduce(f64::max)
+    }
+
     /// rho_inf of the decaying modes, extrapolated from two large scaled steps.
     fn rho_inf(&self) -> Result<Option<(f64, String)>> {
         let mut best: Option<(f64, String)> = None;
@@ -761,7 +778,7 @@ impl<'a> Analyzer<'a> {
             let r = if m1.eigenvalues.len() == 3 {
                 let mut r = [0.0; 3];
                 for (ri, s) in r.iter_mut().zip(RHO_INF_SPURIOUS_SCALED) {
-                    let Some(m) = self.mode_map(i, s)? else {
+                    let Some(m) = spectral::mode_map_scaled(self.method, &mode.kind, s)? else {
                         return Ok(best);
                     };
                     *ri = m.decaying_radius;
@@ -956,7 +973,7 @@ impl<'a> Analyzer<'a> {
             };
         let theory_rho_inf = rho_inf
             .and(self.method.alpha())
-            .and_then(|p| theory::alpha_rho_inf(p.coefficients()));
+            .and_then(|p| self.alpha_rho_inf_theory(p));
         if p == Property::Stability
             && let Some(a) = self.method.alpha()
         {
@@ -972,7 +989,7 @@ impl<'a> Analyzer<'a> {
                 } else {
                     "first order"
                 },
-                theory::alpha_rho_inf(a.coefficients())
+                self.alpha_rho_inf_theory(a)
                     .map(|r| format!(", rho_inf = {}", num::human(r)))
                     .unwrap_or_default()
             ));

@@ -301,6 +301,39 @@ fn scaled_growth<E: Equation, T: Real, S: Stepper<E, T>>(
 /// The least growth per step [`scaled_growth`] takes as the map's.
 const GROWTH_BEYOND_DOUBT: f64 = 1e-6;
 
+/// [`mode_map`] probed in the basis `x0 = 1, v0 = 1/s, a0 = 1/s^2` of the mode at unit rate,
+/// where every term of a solving step is O(1) and the rounding bound is that of the basis
+/// (as in [`scaled_growth`]): the map `D^-1 M D` has the map's eigenvalues, placed where the
+/// unit basis's bound (growing as `s^4`) would merge two distinct ones into a double root at
+/// their mean. For rho_inf of the full cubic maps at scaled steps up to 1e14.
+pub fn mode_map_scaled(method: &Method, mode: &ModeKind, s: f64) -> Result<Option<ModeMap>> {
+    let Some(unit) = mode.normalized() else {
+        return Ok(None);
+    };
+    let ModeKind::Second { d, .. } = unit else {
+        return mode_map(method, mode, s);
+    };
+    let eq = unit.equation();
+    with_equation!(&eq, e => {
+        let st = method.stepper::<_, Dd>(e)?;
+        with_stepper!(st, st => {
+            let z = st.new_state(e);
+            let m = AsRef::<[Dd]>::as_ref(&z).len();
+            let cached = st.cached(e);
+            let scale: Vec<Dd> = [1.0, 1.0 / s, 1.0 / (s * s)][..m.min(3)]
+                .iter()
+                .map(|v| Dd::from_f64(*v))
+                .collect();
+            if m > 3 || scale.iter().any(|v| v.to_f64() == 0.0 || !v.is_finite()) {
+                return Ok(None);
+            }
+            Ok(probe_scaled(e, &mut st, s, &scale)
+                .ok()
+                .map(|a| analyze(&a, m, cached, (s * d.abs()).sqrt(), unit.neutral(), false)))
+        })
+    })
+}
+
 /// [`mode_map_in`] in double-double: the measurement.
 pub fn mode_map(method: &Method, mode: &ModeKind, s: f64) -> Result<Option<ModeMap>> {
     mode_map_in::<Dd>(method, mode, s)

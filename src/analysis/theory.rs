@@ -215,6 +215,21 @@ pub fn alpha_matrix(c: [Dd; 4], k: f64, d: f64, h: f64) -> Option<[Dd; 9]> {
     ])
 }
 
+/// rho_inf of the generalized-alpha family by the theory on a damper (`a = -d v`, K = 0): in
+/// the limit `h -> infinity` the balance becomes `(1 - af) v1 + af v0 = 0` and Newmark's
+/// velocity update `g (h a1) = v1 - v0 - (1 - g) (h a0)`, so the limit map of `(v, h a)` is
+/// triangular with eigenvalues `-af / (1 - af)` and `-(1 - g) / g` (the position's 1 apart).
+pub fn alpha_rho_inf_damper(c: [Dd; 4]) -> Option<f64> {
+    let [_, af, _, g] = c;
+    let one = Dd::one();
+    if g.to_f64() <= 0.0 || af.to_f64() >= 1.0 {
+        return None;
+    }
+    let lv = (af / (one - af)).abs();
+    let la = ((one - g) / g).abs();
+    Some(lv.to_f64().max(la.to_f64()))
+}
+
 /// rho_inf of the generalized-alpha family by the theory: the largest modulus of the
 /// eigenvalues of its map's limit as `h -> infinity` on the undamped oscillator. On
 /// `(x, h v, h^2 a)` the balance becomes `(1 - af) x1 + af x0 = 0` in the limit, so the limit

@@ -533,3 +533,35 @@ fn overshoot_matches_powers_of_the_amplification_matrix() {
     ]);
     assert!(v["results"][0].get("overshoot").is_none(), "{v}");
 }
+
+#[test]
+fn rho_inf_on_a_damper_is_the_limit_of_its_velocity_and_acceleration() {
+    // a = -v: as h -> infinity the balance forces (1 - af) v1 + af v0 = 0 and Newmark's
+    // velocity update g (h a1) = v1 - v0 - (1 - g) (h a0): eigenvalues -af/(1 - af) and
+    // -(1 - g)/g beside the position's 1; they are distinct, so the radius approaches as 1/s.
+    for m in [
+        Member::Gen(0.5),
+        Member::Gen(0.8),
+        Member::Hht(0.6),
+        Member::Wbz(0.3),
+        Member::Wbz(0.0),
+    ] {
+        let [_, af, _, g] = m.coefficients();
+        let one = D::n(1.0);
+        let expect = af
+            .div(one.sub(af))
+            .abs()
+            .f()
+            .max(one.sub(g).div(g).abs().f());
+        let name = m.name();
+        let v = run(&["limits", "-e", "damping", "-m", &name, "-f", "json"]);
+        let s = &v["results"][0]["stability"];
+        let measured = s["rho_inf"].as_f64().unwrap();
+        assert!(
+            (measured - expect).abs() < 1e-7,
+            "{name}: rho_inf {measured} vs {expect}"
+        );
+        let theory = s["theory_rho_inf"].as_f64().unwrap();
+        assert!((theory - expect).abs() < 1e-12, "{name}: theory {theory}");
+    }
+}
