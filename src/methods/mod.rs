@@ -6,14 +6,17 @@
 //! their stage loops unroll); the partitioned second-order schemes of the notes (slides 21-27)
 //! are a handful of update formulas. The analysis never matches on a method's name.
 
+mod alpha;
 mod catalogue;
 mod explicit;
 mod implicit;
 mod partitioned;
 pub mod tableau;
 
+pub use alpha::{AlphaFamily, AlphaParams, GeneralizedAlpha};
 pub use catalogue::{
-    Family, MethodInfo, MethodOptions, NOTES_METHODS, all_names, catalogue, expand_list, split_list,
+    Family, MethodInfo, MethodOptions, NOTES_METHODS, all_names, catalogue, expand_list,
+    figure_colour, is_catalogue_name, split_list,
 };
 pub use explicit::{ExplicitRk, FixedRk};
 pub use implicit::{ImplicitCompromise, ImplicitRk, Newmark};
@@ -23,7 +26,7 @@ pub use tableau::{ConstTableau, Tableau};
 
 use serde::Serialize;
 
-use crate::equations::Equation;
+use crate::equations::{AnyEquation, Equation};
 use crate::error::{Error, Result};
 use crate::real::Real;
 
@@ -143,6 +146,8 @@ pub enum Scheme {
         beta: f64,
         gamma: f64,
     },
+    /// The generalized-alpha family (Chung & Hulbert 1993; HHT, WBZ).
+    Alpha(AlphaParams),
 }
 
 /// The built-in explicit tableaux with compile-time steppers.
@@ -186,6 +191,7 @@ impl Method {
             Scheme::Partitioned(_) => false,
             Scheme::ImplicitCompromise => true,
             Scheme::Newmark { beta, gamma } => *beta != 0.0 || *gamma != 0.0,
+            Scheme::Alpha(_) => true,
         }
     }
 
@@ -193,6 +199,14 @@ impl Method {
     pub fn tableau(&self) -> Option<&Tableau> {
         match &self.scheme {
             Scheme::RungeKutta { tableau, .. } => Some(tableau),
+            _ => None,
+        }
+    }
+
+    /// The parameters of a member of the generalized-alpha family.
+    pub fn alpha(&self) -> Option<&AlphaParams> {
+        match &self.scheme {
+            Scheme::Alpha(p) => Some(p),
             _ => None,
         }
     }
@@ -205,10 +219,26 @@ impl Method {
         }
     }
 
-    /// Whether the method can integrate an equation with `nx` positions; the error names the
-    /// family that can.
-    pub fn check_applies(&self, equation: &str, nx: usize) -> Result<()> {
-        if nx == 0 && self.family() == Family::Partitioned {
+    /// Force evaluations the method spends starting a run: one for a scheme that carries the
+    /// acceleration (or a staggered velocity) from `M a0 = f(x0, v0)`, none otherwise.
+    pub fn start_force_evals(&self) -> u64 {
+        match self.scheme {
+            Scheme::Newmark { .. }
+            | Scheme::Alpha(_)
+            | Scheme::Partitioned(PartitionedKind::Staggered) => 1,
+            _ => 0,
+        }
+    }
+
+    /// Whether the method can integrate `equation`; the error names the family that can.
+    pub fn applies_to(&self, equation: &AnyEquation) -> Result<()> {
+        self.check_applies(equation.name(), equation.is_first_order())
+    }
+
+    /// Whether the method can integrate the equation named `equation`, of first order or not;
+    /// the error names the family that can.
+    fn check_applies(&self, equation: &str, first_order: bool) -> Result<()> {
+        if first_order && self.family() == Family::Partitioned {
             return Err(Error::NotApplicable {
                 method: self.name.clone(),
                 equation: equation.to_string(),
@@ -220,7 +250,7 @@ impl Method {
 
     /// Build the stepper for an equation, in the number type `T`.
     pub fn stepper<E: Equation, T: Real>(&self, eq: &E) -> Result<AnyStepper<E, T>> {
-        self.check_applies(eq.summary().name, eq.nx())?;
+        self.check_applies(eq.summary().name, eq.nx() == 0)?;
         use FixedKind::*;
         Ok(match &self.scheme {
             Scheme::RungeKutta {
@@ -255,6 +285,7 @@ impl Method {
                 AnyStepper::ImplicitCompromise(ImplicitCompromise::new(eq))
             }
             Scheme::Newmark { beta, gamma } => AnyStepper::Newmark(Newmark::new(*beta, *gamma, eq)),
+            Scheme::Alpha(p) => AnyStepper::GeneralizedAlpha(GeneralizedAlpha::new(*p, eq)),
         })
     }
 }
@@ -276,6 +307,7 @@ pub enum AnyStepper<E: Equation, T: Real> {
     Staggered(Staggered<E, T>),
     ImplicitCompromise(ImplicitCompromise<E, T>),
     Newmark(Newmark<E, T>),
+    GeneralizedAlpha(GeneralizedAlpha<E, T>),
 }
 
 /// Binds `$s` to the concrete stepper inside an [`AnyStepper`] and evaluates `$body`.
@@ -297,6 +329,7 @@ macro_rules! with_stepper {
             $crate::methods::AnyStepper::Staggered(mut $s) => $body,
             $crate::methods::AnyStepper::ImplicitCompromise(mut $s) => $body,
             $crate::methods::AnyStepper::Newmark(mut $s) => $body,
+            $crate::methods::AnyStepper::GeneralizedAlpha(mut $s) => $body,
         }
     };
 }
