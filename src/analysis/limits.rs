@@ -65,6 +65,21 @@ pub const SIM_STEPS_NONLINEAR: u64 = 5_000;
 pub const MONO_STEPS: u64 = 2_000;
 /// Systems up to this many degrees of freedom are simulated to confirm their limits.
 pub const SIMULATED_DOF_MAX: usize = 64;
+/// How much slower than its rate an overdamped second-order mode's slow eigenvalue is: with
+/// `d' = d / sqrt(k)`, `|mu_fast| / sqrt(k) = d'/2 + sqrt(d'^2/4 - 1)` and `|mu_slow| = k /
+/// |mu_fast|`, so the factor is `d'/2 + sqrt((d'/2 - 1)(d'/2 + 1))` (1 for every other mode).
+/// On `k = 1, d = 1e10` the steps 1e8 and 1e9 left the slow eigenvalue at `h mu = -0.01`:
+/// the trapezoidal rule's rho_inf came out 0 (it is 1) and Backward Euler's 0.395 (it is 0).
+fn slow_factor(kind: &ModeKind) -> f64 {
+    match kind.normalized() {
+        Some(ModeKind::Second { k, d }) if k > 0.0 && d > 2.0 * k.sqrt() => {
+            let h = d / (2.0 * k.sqrt());
+            (h + ((h - 1.0) * (h + 1.0)).sqrt()).min(1e200)
+        }
+        _ => 1.0,
+    }
+}
+
 /// Scaled steps at which rho_inf is extrapolated (`rho(s) = rho_inf + c/s`).
 pub const RHO_INF_SCALED: [f64; 2] = [1e8, 1e9];
 /// Scaled steps at which rho_inf of a map with a spurious eigenvalue (the generalized-alpha
@@ -767,18 +782,32 @@ impl<'a> Analyzer<'a> {
     /// rho_inf of the decaying modes, extrapolated from two large scaled steps.
     fn rho_inf(&self) -> Result<Option<(f64, String)>> {
         let mut best: Option<(f64, String)> = None;
-        for (i, mode) in self.modes().iter().enumerate() {
+        for mode in self.modes().iter() {
             if mode.kind.rate().is_none() {
                 continue;
             }
-            let [s1, s2] = RHO_INF_SCALED;
-            let (Some(m1), Some(m2)) = (self.mode_map(i, s1)?, self.mode_map(i, s2)?) else {
+            // rho_inf is the limit as every eigenvalue's h |mu| grows: an overdamped mode's
+            // slow one is |mu_slow| = rate / f, so its steps are f times larger.
+            // A Runge-Kutta map is R(h J): on an overdamped mode its eigenvalues are R(h mu) of
+            // the two real rates, whose limit is R(-inf) on the negative real axis, probed there
+            // (the mode's own map at the slow rate's large steps puts the fast one at h |mu|
+            // = 1e28 on d = 1e10, beyond what even a double-double probe resolves).
+            let mut f = slow_factor(&mode.kind);
+            let mut kind = mode.kind;
+            if f > 1.0 && self.method.family() == crate::methods::Family::RungeKutta {
+                (f, kind) = (1.0, ModeKind::First { re: -1.0, im: 0.0 });
+            }
+            let [s1, s2] = RHO_INF_SCALED.map(|s| s * f);
+            let (Some(m1), Some(m2)) = (
+                mode_map(self.method, &kind, s1)?,
+                mode_map(self.method, &kind, s2)?,
+            ) else {
                 continue;
             };
             let r = if m1.eigenvalues.len() == 3 {
                 let mut r = [0.0; 3];
                 for (ri, s) in r.iter_mut().zip(RHO_INF_SPURIOUS_SCALED) {
-                    let Some(m) = spectral::mode_map_scaled(self.method, &mode.kind, s)? else {
+                    let Some(m) = spectral::mode_map_scaled(self.method, &kind, s * f)? else {
                         return Ok(best);
                     };
                     *ri = m.decaying_radius;

@@ -304,3 +304,46 @@ fn a_stable_map_whose_run_rounds_to_garbage_grew() {
     let constant = AnyEquation::from_name("constant", &Params::default()).unwrap();
     assert_eq!(status("forward-euler", &constant, 0.1, 100_000), "ok");
 }
+
+#[test]
+fn rho_inf_of_an_overdamped_mode_is_its_limit_at_infinity() {
+    // rho_inf is the spectral radius as h -> inf, where both eigenvalues of an overdamped mode
+    // have h |mu| -> inf: R(-inf) = -1 for the trapezoidal rule and implicit midpoint, 0 for
+    // Backward Euler, and for the Newmark/generalized-alpha family the limit where h^2 K
+    // dominates, the family's own rho_inf (Chung & Hulbert 1993: 1 for Newmark(1/4, 1/2)).
+    // Probed at scaled steps 1e8 and 1e9 of sqrt(K), the slow eigenvalue -K/d was still at
+    // h mu = -0.01 on K = 1, d = 1e10: trapezoidal 0 and Backward Euler 0.395, and at d = 1e40
+    // the trapezoidal rule's 1.97e16.
+    use teq::analysis::limits::Analyzer;
+    use teq::equations::{AnyEquation, Params};
+    let want = [
+        ("trapezoidal", 1.0),
+        ("implicit-midpoint", 1.0),
+        ("backward-euler", 0.0),
+        ("newmark", 1.0),
+        ("generalized-alpha(rho_inf=0.5)", 0.5),
+        ("generalized-alpha(rho_inf=0.3)", 0.3),
+        ("hht-alpha", 0.8),
+        ("wbz-alpha(rho_inf=0.9)", 0.9),
+    ];
+    for k in [1e-6, 1.0, 1e6] {
+        for ratio in [3.0, 10.0, 1e4, 1e10, 1e20, 1e40, 1e100] {
+            let d = ratio * f64::sqrt(k);
+            let p = Params {
+                k: Some(k),
+                d: Some(d),
+                ..Params::default()
+            };
+            let eq = AnyEquation::from_name("oscillator", &p).unwrap();
+            for (name, rho) in want {
+                let m = method(name);
+                let l = Analyzer::new(&m, &eq).stability(false).unwrap();
+                let got = l.rho_inf.unwrap();
+                assert!(
+                    (got - rho).abs() < 1e-6,
+                    "{name} on k = {k:e}, d = {d:e}: rho_inf {got} against {rho}"
+                );
+            }
+        }
+    }
+}
