@@ -246,21 +246,18 @@ fn advise_one(
             period = Some(p);
         }
         if let Some(g) = c.gravity {
-            let fall = AnyEquation::from_name(
-                "constant",
-                &crate::equations::Params {
-                    g: Some(g),
-                    x0: Some(0.0),
-                    v0: Some(0.0),
-                    ..Default::default()
-                },
-            )?;
+            let fall = crate::equations::CONSTANT.with(&crate::equations::Params {
+                g: Some(g),
+                x0: Some(0.0),
+                v0: Some(0.0),
+                ..Default::default()
+            })?;
             let steps = (1.0 / h).round().max(1.0) as u64;
             let r = run(method, &fall, &RunPlan::new(1.0 / steps as f64, steps))?;
             gravity_error = Some(r.error_x);
         }
     }
-    let spring = AnyEquation::from_name("spring", &Default::default())?;
+    let spring = crate::equations::SPRING.default_equation()?;
     let crit = Analyzer::new(method, &spring).stability(false)?;
     let k_max = match crit.kind {
         LimitKind::Conditional => crit.scaled.map(|s| (s / k_max_dt).powi(2)),

@@ -35,7 +35,7 @@ use super::advise::{Constraints, advise};
 use super::limits::{Analyzer, Limit, LimitKind};
 use super::order::{FitKind, order_one, step_counts};
 use super::ssp::ssp_coefficient;
-use crate::equations::{AnyEquation, Params, parse_complex};
+use crate::equations::{AnyEquation, Kind, Params, Value as EqValue, parse_complex};
 use crate::error::{Error, Result};
 use crate::input::parse_matrix;
 use crate::methods::{Method, MethodOptions};
@@ -390,6 +390,42 @@ impl Reader<'_> {
         }
     }
 
+    /// A real or complex number: a number, or a string such as "-1+2i".
+    fn complex(&self, field: &str) -> Result<Option<crate::equations::Complex<f64>>> {
+        let Some(i) = self.item(field) else {
+            return Ok(None);
+        };
+        let text = match (i.as_str(), i.as_float(), i.as_integer()) {
+            (Some(s), _, _) => s.to_string(),
+            (_, Some(f), _) => f.to_string(),
+            (_, _, Some(n)) => n.to_string(),
+            _ => {
+                return Err(self.err(
+                    field,
+                    Some(i),
+                    "must be a number or a string such as \"-1+2i\"",
+                ));
+            }
+        };
+        parse_complex(&text)
+            .map(Some)
+            .map_err(|e| self.err(field, Some(i), e.to_string()))
+    }
+
+    /// Two numbers `[a, b]` (named as the flag's value name says, e.g. `[alpha, beta]`).
+    fn pair(&self, flag: &crate::equations::Flag) -> Result<Option<(f64, f64)>> {
+        let Some(i) = self.item(flag.name) else {
+            return Ok(None);
+        };
+        match self.numbers(flag.name, i)?.as_slice() {
+            [a, b] => Ok(Some((*a, *b))),
+            _ => {
+                let names = flag.value_name.to_lowercase().replace(',', ", ");
+                Err(self.err(flag.name, Some(i), format!("must be [{names}]")))
+            }
+        }
+    }
+
     fn matrix(&self, field: &str) -> Result<Option<crate::input::MatrixData>> {
         let Some(s) = self.string(field)? else {
             return Ok(None);
@@ -406,24 +442,9 @@ impl Reader<'_> {
     }
 }
 
-const FIELDS: [&str; 27] = [
-    "name",
-    "method",
-    "beta",
-    "gamma",
-    "equation",
-    "lambda",
-    "g",
-    "k",
-    "d",
-    "c",
-    "x0",
-    "v0",
-    "jacobian",
-    "mass",
-    "stiffness",
-    "damping",
-    "rayleigh",
+/// The case fields before and after the equation's parameters (which come from the registry).
+const FIELDS_BEFORE: [&str; 5] = ["name", "method", "beta", "gamma", "equation"];
+const FIELDS_AFTER: [&str; 10] = [
     "check",
     "expect",
     "tol",
@@ -436,14 +457,25 @@ const FIELDS: [&str; 27] = [
     "source",
 ];
 
-fn read_case(r: &Reader) -> Result<Case> {
+/// Every field a case may have.
+fn fields() -> Vec<&'static str> {
+    FIELDS_BEFORE
+        .into_iter()
+        .chain(crate::equations::flags().iter().map(|f| f.name))
+        .chain(FIELDS_AFTER)
+        .collect()
+}
+
+/// The case's fields as written, each with its line; an unknown one is an error.
+fn read_fields(r: &Reader) -> Result<Vec<Field>> {
+    let all = fields();
     let mut fields = Vec::new();
     for (key, item) in r.table.iter() {
-        if !FIELDS.contains(&key) {
+        if !all.contains(&key) {
             return Err(r.err(
                 key,
                 Some(item),
-                format!("is not a case field; the fields are {}", FIELDS.join(", ")),
+                format!("is not a case field; the fields are {}", all.join(", ")),
             ));
         }
         fields.push(Field {
@@ -455,8 +487,11 @@ fn read_case(r: &Reader) -> Result<Case> {
             },
         });
     }
-    let name = r.required("name")?;
-    let method = r.required("method")?;
+    Ok(fields)
+}
+
+/// The `check` field, and that no field is given that this check does not read.
+fn read_check(r: &Reader) -> Result<(String, Quantity)> {
     let check_word = r.required("check")?;
     let check = QUANTITIES
         .iter()
@@ -491,18 +526,15 @@ fn read_case(r: &Reader) -> Result<Case> {
             ));
         }
     }
-    let equation = r.string("equation")?;
-    if equation.is_none() && !matches!(check, Quantity::Ssp | Quantity::KMax) {
-        return Err(r.err(
-            "equation",
-            None,
-            format!("is missing (check '{check_word}' needs one)"),
-        ));
-    }
+    Ok((check_word, check))
+}
+
+/// The `expect` field: a number or one of the check's words.
+fn read_expect(r: &Reader, check_word: &str, check: Quantity) -> Result<Expect> {
     let expect_item = r
         .item("expect")
         .ok_or_else(|| r.err("expect", None, "is missing"))?;
-    let expect = if let Some(s) = expect_item.as_str() {
+    if let Some(s) = expect_item.as_str() {
         if !check.words().contains(&s) {
             return Err(r.err(
                 "expect",
@@ -513,41 +545,44 @@ fn read_case(r: &Reader) -> Result<Case> {
                 ),
             ));
         }
-        Expect::Word(s.to_string())
-    } else {
-        let v = expect_item
-            .as_float()
-            .or_else(|| expect_item.as_integer().map(|x| x as f64))
-            .ok_or_else(|| r.err("expect", Some(expect_item), "must be a number or a word"))?;
-        if v.is_nan() {
-            return Err(r.err(
-                "expect",
-                Some(expect_item),
-                "is nan: give a number or a word",
-            ));
-        }
-        if v == f64::INFINITY {
-            match check {
-                Quantity::Ssp | Quantity::KMax => Expect::Word("inf".into()),
-                Quantity::Stability
-                | Quantity::StabilityDt
-                | Quantity::Monotonicity
-                | Quantity::SimulatedStability
-                | Quantity::SimulatedMonotonicity => Expect::Word("unconditional".into()),
-                _ => {
-                    return Err(r.err(
-                        "expect",
-                        Some(expect_item),
-                        format!("inf is not a value of check '{check_word}'"),
-                    ));
-                }
+        return Ok(Expect::Word(s.to_string()));
+    }
+    let v = expect_item
+        .as_float()
+        .or_else(|| expect_item.as_integer().map(|x| x as f64))
+        .ok_or_else(|| r.err("expect", Some(expect_item), "must be a number or a word"))?;
+    if v.is_nan() {
+        return Err(r.err(
+            "expect",
+            Some(expect_item),
+            "is nan: give a number or a word",
+        ));
+    }
+    if v == f64::INFINITY {
+        Ok(match check {
+            Quantity::Ssp | Quantity::KMax => Expect::Word("inf".into()),
+            Quantity::Stability
+            | Quantity::StabilityDt
+            | Quantity::Monotonicity
+            | Quantity::SimulatedStability
+            | Quantity::SimulatedMonotonicity => Expect::Word("unconditional".into()),
+            _ => {
+                return Err(r.err(
+                    "expect",
+                    Some(expect_item),
+                    format!("inf is not a value of check '{check_word}'"),
+                ));
             }
-        } else if v == f64::NEG_INFINITY {
-            return Err(r.err("expect", Some(expect_item), "-inf is not an expectation"));
-        } else {
-            Expect::Number(v)
-        }
-    };
+        })
+    } else if v == f64::NEG_INFINITY {
+        Err(r.err("expect", Some(expect_item), "-inf is not an expectation"))
+    } else {
+        Ok(Expect::Number(v))
+    }
+}
+
+/// `tol` (the check's default if absent) and `t_end`.
+fn read_tol_t_end(r: &Reader, check: Quantity) -> Result<(f64, Option<f64>)> {
     let tol = match r.number("tol")? {
         None => check.default_tol(),
         Some(t) if t.is_finite() && t >= 0.0 => t,
@@ -576,41 +611,49 @@ fn read_case(r: &Reader) -> Result<Case> {
             ));
         }
     };
-    let lambda = match r.item("lambda") {
-        None => None,
-        Some(i) => {
-            let text = match (i.as_str(), i.as_float(), i.as_integer()) {
-                (Some(s), _, _) => s.to_string(),
-                (_, Some(f), _) => f.to_string(),
-                (_, _, Some(n)) => n.to_string(),
-                _ => {
-                    return Err(r.err(
-                        "lambda",
-                        Some(i),
-                        "must be a number or a string such as \"-1+2i\"",
-                    ));
-                }
-            };
-            Some(parse_complex(&text).map_err(|e| r.err("lambda", Some(i), e.to_string()))?)
+    Ok((tol, t_end))
+}
+
+/// The equation's parameters of the kinds in `kinds`, as the registry names them, into `p`.
+fn read_params(r: &Reader, kinds: &[Kind], p: &mut Params) -> Result<()> {
+    for f in crate::equations::flags() {
+        if !kinds.contains(&f.kind) {
+            continue;
         }
-    };
-    let (x0, x0_vec) = match r.state("x0")? {
-        Some(State::Number(v)) => (Some(v), None),
-        Some(State::Vector(v)) => (None, Some(v)),
-        None => (None, None),
-    };
-    let (v0, v0_vec) = match r.state("v0")? {
-        Some(State::Number(v)) => (Some(v), None),
-        Some(State::Vector(v)) => (None, Some(v)),
-        None => (None, None),
-    };
-    let rayleigh = match r.item("rayleigh") {
-        None => None,
-        Some(i) => match r.numbers("rayleigh", i)?.as_slice() {
-            [a, b] => Some((*a, *b)),
-            _ => return Err(r.err("rayleigh", Some(i), "must be [alpha, beta]")),
-        },
-    };
+        let v = match f.kind {
+            Kind::Real => r.finite(f.name)?.map(EqValue::Real),
+            Kind::Complex => r.complex(f.name)?.map(EqValue::Complex),
+            Kind::State => r.state(f.name)?.map(|s| match s {
+                State::Number(v) => EqValue::Number(v),
+                State::Vector(v) => EqValue::Vector(v),
+            }),
+            Kind::Matrix => r.matrix(f.name)?.map(EqValue::Matrix),
+            Kind::Pair => r.pair(f)?.map(|(a, b)| EqValue::Pair(a, b)),
+        };
+        if let Some(v) = v {
+            p.set(f.name, v);
+        }
+    }
+    Ok(())
+}
+
+fn read_case(r: &Reader) -> Result<Case> {
+    let fields = read_fields(r)?;
+    let name = r.required("name")?;
+    let method = r.required("method")?;
+    let (check_word, check) = read_check(r)?;
+    let equation = r.string("equation")?;
+    if equation.is_none() && !matches!(check, Quantity::Ssp | Quantity::KMax) {
+        return Err(r.err(
+            "equation",
+            None,
+            format!("is missing (check '{check_word}' needs one)"),
+        ));
+    }
+    let expect = read_expect(r, &check_word, check)?;
+    let (tol, t_end) = read_tol_t_end(r, check)?;
+    let mut params = Params::default();
+    read_params(r, &[Kind::Complex, Kind::State, Kind::Pair], &mut params)?;
     // A tableau path is relative to the case file, not to the current directory.
     let method = crate::methods::expand_list(&method)
         .map_err(|e| r.err("method", r.item("method"), e.to_string()))?
@@ -621,22 +664,7 @@ fn read_case(r: &Reader) -> Result<Case> {
         })
         .collect::<Vec<_>>()
         .join(",");
-    let params = Params {
-        lambda,
-        g: r.finite("g")?,
-        k: r.finite("k")?,
-        d: r.finite("d")?,
-        c: r.finite("c")?,
-        x0,
-        v0,
-        x0_vec,
-        v0_vec,
-        jacobian: r.matrix("jacobian")?,
-        mass: r.matrix("mass")?,
-        stiffness: r.matrix("stiffness")?,
-        damping: r.matrix("damping")?,
-        rayleigh,
-    };
+    read_params(r, &[Kind::Real, Kind::Matrix], &mut params)?;
     Ok(Case {
         file: r.file.to_string(),
         line: r.line,
@@ -760,7 +788,7 @@ pub fn measure(c: &Case) -> Result<Expect> {
         gamma: c.gamma,
     };
     let m = Method::parse_list(&c.method, &opts)?.remove(0);
-    let spring = || AnyEquation::from_name("spring", &Params::default());
+    let spring = || crate::equations::SPRING.default_equation();
     let eq = match &c.equation {
         Some(name) => AnyEquation::from_name(name, &c.params)?,
         None => spring()?,

@@ -15,7 +15,7 @@ use serde::Serialize;
 
 use super::limits::{Analyzer, LimitKind};
 use super::order::{FitKind, order_one, step_counts};
-use crate::equations::{AnyEquation, Params};
+use crate::equations::AnyEquation;
 use crate::error::Result;
 use crate::num::field as num;
 
@@ -176,9 +176,9 @@ fn damping_cell(m: &crate::methods::Method, eq: &AnyEquation) -> Result<DampingC
 
 /// Build the summary for these methods.
 pub fn summary(methods: &[crate::methods::Method]) -> Result<SummaryTable> {
-    let constant = AnyEquation::from_name("constant", &Params::default())?;
-    let spring = AnyEquation::from_name("spring", &Params::default())?;
-    let damping = AnyEquation::from_name("damping", &Params::default())?;
+    let constant = crate::equations::CONSTANT.default_equation()?;
+    let spring = crate::equations::SPRING.default_equation()?;
+    let damping = crate::equations::DAMPING.default_equation()?;
     for m in methods {
         m.check_applies("spring", 1)?;
     }
@@ -206,8 +206,8 @@ pub fn summary(methods: &[crate::methods::Method]) -> Result<SummaryTable> {
 /// Estimated work of `teq table` for `method`: the stability and monotonicity scans of the
 /// spring and the damping equation (one mode each) and the order study of `a = g`.
 pub fn table_work(method: &crate::methods::Method) -> Result<f64> {
-    let constant = AnyEquation::from_name("constant", &Params::default())?;
-    let spring = AnyEquation::from_name("spring", &Params::default())?;
+    let constant = crate::equations::CONSTANT.default_equation()?;
+    let spring = crate::equations::SPRING.default_equation()?;
     let counts = step_counts(10.0, 1e-3, 0.5, 10)?;
     let order: f64 = counts
         .iter()

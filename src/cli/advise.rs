@@ -6,9 +6,10 @@ use std::process::ExitCode;
 use clap::Args;
 use serde::Deserialize;
 
-use super::{EquationArgs, MethodArgs, OutputArgs};
+use super::{ArgValue, EquationArgs, MethodArgs, OutputArgs};
 use crate::Error;
 use crate::analysis::advise::{Constraints, advise};
+use crate::equations::{self, Flag, Kind, systems};
 
 #[derive(Debug, Args)]
 pub struct AdviseArgs {
@@ -51,8 +52,9 @@ pub struct Scene {
     pub fps: Option<f64>,
     pub methods: Option<String>,
     pub gravity: Option<f64>,
-    /// The equation, as on the command line (matrix paths relative to the scene file).
-    pub equation: Option<SceneEquation>,
+    /// The equation, as on the command line: `name` and the registry's parameters (matrix
+    /// paths relative to the scene file).
+    pub equation: Option<toml::Table>,
     /// Or the scene's extremes: its stiffest spring and largest damping per unit mass, and
     /// (optionally) its slowest visible mode.
     pub stiffest_k: Option<f64>,
@@ -60,21 +62,6 @@ pub struct Scene {
     pub visible_k: Option<f64>,
     pub visible_d: Option<f64>,
     pub tolerances: Option<Tolerances>,
-}
-
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SceneEquation {
-    pub name: String,
-    pub mass: Option<String>,
-    pub stiffness: Option<String>,
-    pub damping: Option<String>,
-    pub rayleigh: Option<Vec<f64>>,
-    pub jacobian: Option<String>,
-    pub k: Option<f64>,
-    pub d: Option<f64>,
-    pub x0: Option<String>,
-    pub v0: Option<String>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -184,13 +171,18 @@ impl SceneFile {
             let g = self.written("gravity");
             return Err(self.err("gravity", format!("is {g}: give a finite acceleration")));
         }
-        if let Some(r) = s.equation.as_ref().and_then(|e| e.rayleigh.as_ref())
-            && r.len() != 2
-        {
-            return Err(self.err(
-                "equation.rayleigh",
-                format!("has {} numbers: give two, [alpha, beta]", r.len()),
-            ));
+        for (key, v) in s.equation.iter().flatten() {
+            if let Some(f) = equations::flag(key)
+                && f.kind == Kind::Pair
+                && let Some(a) = v.as_array()
+                && a.len() != 2
+            {
+                let names = f.value_name.to_lowercase().replace(',', ", ");
+                return Err(self.err(
+                    &format!("equation.{key}"),
+                    format!("has {} numbers: give two, [{names}]", a.len()),
+                ));
+            }
         }
         if s.equation.is_some() {
             for (field, v) in [
@@ -221,8 +213,12 @@ impl SceneFile {
                     Some("scene") | None => return e,
                     // The extremes become a two-mode system: K from stiffest_k and visible_k,
                     // D from largest_d and visible_d.
-                    Some("stiffness") if !from_equation => "stiffest_k".to_string(),
-                    Some("damping") if !from_equation => "largest_d".to_string(),
+                    Some(l) if !from_equation && l == systems::STIFFNESS.name => {
+                        "stiffest_k".to_string()
+                    }
+                    Some(l) if !from_equation && l == systems::DAMPING.name => {
+                        "largest_d".to_string()
+                    }
                     Some(l) if from_equation => format!("equation.{l}"),
                     Some(l) => l.to_string(),
                 }
@@ -274,40 +270,83 @@ fn tableaux_relative(dir: &Path, list: &str) -> String {
 }
 
 /// A matrix path in a scene file is relative to the file.
-fn relative(dir: &Path, v: &Option<String>) -> Option<String> {
-    v.as_ref().map(|s| {
-        let t = s.trim();
-        if t.starts_with('[') || Path::new(t).is_absolute() {
-            t.to_string()
-        } else {
-            dir.join(t).display().to_string()
+fn relative(dir: &Path, s: &str) -> String {
+    let t = s.trim();
+    if t.starts_with('[') || Path::new(t).is_absolute() {
+        t.to_string()
+    } else {
+        dir.join(t).display().to_string()
+    }
+}
+
+/// One parameter of a scene's `[equation]` table, read as its flag's kind reads it.
+fn scene_value(f: &SceneFile, dir: &Path, flag: &Flag, v: &toml::Value) -> crate::Result<ArgValue> {
+    let field = format!("equation.{}", flag.name);
+    let number = v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
+    let bad = |what: &str| f.err(&field, format!("must be {what}"));
+    Ok(match flag.kind {
+        Kind::Real => ArgValue::Real(number.ok_or_else(|| bad("a number"))?),
+        Kind::Complex => match (number, v.as_str()) {
+            (Some(x), _) => ArgValue::Complex(equations::Complex::new(x, 0.0)),
+            (None, Some(s)) => {
+                ArgValue::Complex(equations::parse_complex(s).map_err(|e| f.restate(e))?)
+            }
+            _ => return Err(bad("a number or a string such as \"-1+2i\"")),
+        },
+        Kind::State => match (number, v.as_str()) {
+            (Some(x), _) => ArgValue::Text(x.to_string()),
+            (None, Some(s)) => ArgValue::Text(s.to_string()),
+            _ => return Err(bad("a number or a vector (a string: inline, .csv or .mtx)")),
+        },
+        Kind::Matrix => ArgValue::Text(relative(
+            dir,
+            v.as_str()
+                .ok_or_else(|| bad("a string: an inline matrix, a .csv or a .mtx file"))?,
+        )),
+        Kind::Pair => {
+            let nums: Option<Vec<f64>> = v.as_array().and_then(|a| {
+                a.iter()
+                    .map(|x| x.as_float().or_else(|| x.as_integer().map(|i| i as f64)))
+                    .collect()
+            });
+            match nums.as_deref() {
+                Some([a, b]) => ArgValue::Text(format!("{a},{b}")),
+                _ => return Err(bad("two numbers [a, b]")),
+            }
         }
     })
 }
 
 fn scene_equation(
-    scene: &Scene,
+    f: &SceneFile,
     file: &Path,
     dir: &Path,
     base: &EquationArgs,
 ) -> crate::Result<EquationArgs> {
+    let scene = &f.scene;
     let mut e = base.clone();
-    if let Some(se) = &scene.equation {
-        e.equation = se.name.clone();
-        e.mass = relative(dir, &se.mass);
-        e.stiffness = relative(dir, &se.stiffness);
-        e.damping = relative(dir, &se.damping);
-        e.jacobian = relative(dir, &se.jacobian);
-        e.rayleigh = se.rayleigh.as_ref().map(|r| {
-            r.iter()
-                .map(|v| v.to_string())
-                .collect::<Vec<_>>()
-                .join(",")
-        });
-        e.k = se.k;
-        e.d = se.d;
-        e.x0 = se.x0.clone();
-        e.v0 = se.v0.clone();
+    if let Some(table) = &scene.equation {
+        e.given.clear();
+        e.equation = match table.get("name") {
+            Some(toml::Value::String(s)) => s.clone(),
+            Some(_) => return Err(f.err("equation.name", "must be a string: the equation's name")),
+            None => return Err(f.err("equation.name", "is missing: give the equation's name")),
+        };
+        for (key, v) in table.iter().filter(|(k, _)| *k != "name") {
+            let Some(flag) = equations::flag(key) else {
+                let fields: Vec<&str> = std::iter::once("name")
+                    .chain(equations::flags().iter().map(|f| f.name))
+                    .collect();
+                return Err(f.err(
+                    &format!("equation.{key}"),
+                    format!(
+                        "is not a field of [equation]; the fields are {}",
+                        fields.join(", ")
+                    ),
+                ));
+            };
+            e.set(flag, Some(scene_value(f, dir, flag, v)?));
+        }
         return Ok(e);
     }
     let Some(k) = scene.stiffest_k else {
@@ -322,29 +361,17 @@ fn scene_equation(
     // damping, and the visible mode.
     let d = scene.largest_d.unwrap_or(0.0);
     let (vk, vd) = (scene.visible_k.unwrap_or(k), scene.visible_d.unwrap_or(0.0));
-    e.equation = "system".into();
-    e.stiffness = Some(format!("[[{k},0],[0,{vk}]]"));
-    e.damping = (d > 0.0 || vd > 0.0).then(|| format!("[[{d},0],[0,{vd}]]"));
+    e.equation = systems::SYSTEM.name.into();
+    e.set(
+        &systems::STIFFNESS,
+        Some(ArgValue::Text(format!("[[{k},0],[0,{vk}]]"))),
+    );
+    e.set(
+        &systems::DAMPING,
+        (d > 0.0 || vd > 0.0).then(|| ArgValue::Text(format!("[[{d},0],[0,{vd}]]"))),
+    );
     Ok(e)
 }
-
-/// The equation flags (argument id, long name), which a scene file replaces: given with
-/// `--scene`, they are unused.
-const EQUATION_FLAGS: [&str; 13] = [
-    "equation",
-    "lambda",
-    "g",
-    "k",
-    "d",
-    "c",
-    "x0",
-    "v0",
-    "jacobian",
-    "mass",
-    "stiffness",
-    "damping",
-    "rayleigh",
-];
 
 pub fn run(a: AdviseArgs) -> anyhow::Result<ExitCode> {
     if let Some(g) = a.gravity
@@ -363,7 +390,10 @@ pub fn run(a: AdviseArgs) -> anyhow::Result<ExitCode> {
         Some(p) => {
             let f = load_scene(p)?;
             f.validate()?;
-            if let Some(id) = EQUATION_FLAGS.iter().find(|id| super::explicit(id)) {
+            let ids = EquationArgs::ids();
+            // The equation flags, which a scene file replaces: given with --scene, they are
+            // unused.
+            if let Some(id) = ids.iter().find(|id| super::explicit(id)) {
                 let given = super::Given::from_env();
                 return Err(super::unused(
                     &given.flag(id),
@@ -373,7 +403,7 @@ pub fn run(a: AdviseArgs) -> anyhow::Result<ExitCode> {
                 .into());
             }
             let dir = p.parent().unwrap_or(Path::new(""));
-            let equation = scene_equation(&f.scene, p, dir, &a.equation)
+            let equation = scene_equation(&f, p, dir, &a.equation)
                 .and_then(|e| e.resolve())
                 .map_err(|e| f.restate(e))?;
             let mut margs = a.methods.clone();

@@ -20,7 +20,9 @@ use std::process::ExitCode;
 use clap::{Args, Parser, Subcommand};
 
 use crate::analysis::{Grid, Spacing, parse_range};
-use crate::equations::{AnyEquation, Params, parse_complex as scalar_parse_complex};
+use crate::equations::{
+    self, AnyEquation, Flag, Kind, Params, Value, parse_complex as scalar_parse_complex,
+};
 use crate::methods::{Method, MethodOptions};
 use crate::report::{self, Format, Report};
 
@@ -322,74 +324,159 @@ impl MethodArgs {
     }
 }
 
-/// `-e` and the equation's parameters (each only where the equation takes it).
-#[derive(Debug, Args, Clone)]
+/// `-e` and the equation's parameters (each only where the equation takes it). The flags are
+/// those of the registry of equations ([`crate::equations::EQUATIONS`]), in its order, with its
+/// help; they are added to each command by the [`clap::Args`] impl below.
+#[derive(Debug, Clone)]
 pub struct EquationArgs {
-    /// Test equation: scalar, constant, spring, damping, oscillator, drag, linear, system.
-    #[arg(
-        short = 'e',
-        long = "equation",
-        value_name = "EQUATION",
-        default_value = "spring"
-    )]
+    /// `-e`: the equation's name.
     pub equation: String,
-    /// Eigenvalue of the scalar equation, real or complex (`-1`, `2i`, `-1+2i`) [default: -1].
-    #[arg(long, allow_hyphen_values = true, value_parser = scalar_parse_complex_arg)]
-    pub lambda: Option<crate::equations::Complex<f64>>,
-    /// Constant acceleration g [default: -9.81].
-    #[arg(long, allow_hyphen_values = true)]
-    pub g: Option<f64>,
-    /// Stiffness K (acceleration per unit displacement) [default: 1].
-    #[arg(long, allow_hyphen_values = true)]
-    pub k: Option<f64>,
-    /// Damping D (acceleration per unit velocity) [default: 1 for damping, 0.2 for
-    /// oscillator].
-    #[arg(long, allow_hyphen_values = true)]
-    pub d: Option<f64>,
-    /// Quadratic drag coefficient c [default: 1].
-    #[arg(long, allow_hyphen_values = true)]
-    pub c: Option<f64>,
-    /// Initial position: a number, or a vector for a system (inline `[1, 0.5]`, .csv or .mtx)
-    /// [default: 1; a system's excites every mode, see docs/systems.md].
-    #[arg(long, allow_hyphen_values = true)]
-    pub x0: Option<String>,
-    /// Initial velocity, a number or a vector [default: 0; 1 for damping and drag].
-    #[arg(long, allow_hyphen_values = true)]
-    pub v0: Option<String>,
-    /// `-e linear`: the Jacobian J of y' = J y (inline `[[0,1],[-4,-1]]`, .csv or .mtx).
-    #[arg(long, value_name = "MATRIX")]
-    pub jacobian: Option<String>,
-    /// `-e system`: the mass matrix M [default: the identity].
-    #[arg(long, value_name = "MATRIX")]
-    pub mass: Option<String>,
-    /// `-e system`: the stiffness matrix K.
-    #[arg(long, value_name = "MATRIX")]
-    pub stiffness: Option<String>,
-    /// `-e system`: the damping matrix D.
-    #[arg(long, value_name = "MATRIX")]
-    pub damping: Option<String>,
-    /// `-e system`: Rayleigh damping D = ALPHA M + BETA K.
-    #[arg(long, value_name = "ALPHA,BETA", allow_hyphen_values = true)]
-    pub rayleigh: Option<String>,
+    /// The parameters given, in the registry's order of flags.
+    pub given: Vec<(&'static Flag, ArgValue)>,
 }
 
-/// A number (`0.5`) or a vector (inline, .csv, .mtx).
-fn parse_state(arg: &str, s: &str) -> crate::Result<(Option<f64>, Option<Vec<f64>>)> {
-    match s.trim().parse::<f64>() {
-        Ok(v) => Ok((Some(v), None)),
-        Err(_) => crate::input::parse_vector(arg, s)
-            .map(|v| (None, Some(v)))
-            .map_err(|e| crate::Error::Input(e.to_string())),
+/// A parameter's value as clap parsed it: numbers parsed, states, matrices and pairs as text
+/// (read by [`EquationArgs::resolve`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ArgValue {
+    Real(f64),
+    Complex(crate::equations::Complex<f64>),
+    Text(String),
+}
+
+impl std::fmt::Display for ArgValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ArgValue::Real(v) => write!(f, "{v}"),
+            ArgValue::Complex(z) => write!(f, "{z}"),
+            ArgValue::Text(s) => f.write_str(s),
+        }
     }
 }
 
-fn parse_matrix_arg(
-    arg: &str,
-    s: &Option<String>,
-) -> crate::Result<Option<crate::input::MatrixData>> {
-    s.as_deref()
-        .map(|s| crate::input::parse_matrix(arg, s).map_err(|e| crate::Error::Input(e.to_string())))
-        .transpose()
+const EQUATION_ID: &str = "equation";
+
+impl EquationArgs {
+    /// The value given for the flag named `name`.
+    pub fn get(&self, name: &str) -> Option<&ArgValue> {
+        self.given
+            .iter()
+            .find(|(f, _)| f.name == name)
+            .map(|(_, v)| v)
+    }
+
+    /// Give (or, with None, withdraw) the flag `flag`, keeping the registry's order.
+    pub fn set(&mut self, flag: &'static Flag, v: Option<ArgValue>) {
+        self.given.retain(|(f, _)| !std::ptr::eq(*f, flag));
+        if let Some(v) = v {
+            self.given.push((flag, v));
+            let order = equations::flags();
+            self.given.sort_by_key(|(f, _)| {
+                order
+                    .iter()
+                    .position(|g| std::ptr::eq(*g, *f))
+                    .unwrap_or(usize::MAX)
+            });
+        }
+    }
+
+    /// The argument ids of `-e` and of every equation flag.
+    pub fn ids() -> Vec<&'static str> {
+        std::iter::once(EQUATION_ID)
+            .chain(equations::flags().into_iter().map(|f| f.name))
+            .collect()
+    }
+}
+
+impl clap::FromArgMatches for EquationArgs {
+    fn from_arg_matches(m: &clap::ArgMatches) -> Result<Self, clap::Error> {
+        Self::from_arg_matches_mut(&mut m.clone())
+    }
+    fn from_arg_matches_mut(m: &mut clap::ArgMatches) -> Result<Self, clap::Error> {
+        let mut e = EquationArgs {
+            equation: String::new(),
+            given: Vec::new(),
+        };
+        e.update_from_arg_matches_mut(m)?;
+        Ok(e)
+    }
+    fn update_from_arg_matches(&mut self, m: &clap::ArgMatches) -> Result<(), clap::Error> {
+        self.update_from_arg_matches_mut(&mut m.clone())
+    }
+    fn update_from_arg_matches_mut(&mut self, m: &mut clap::ArgMatches) -> Result<(), clap::Error> {
+        if let Some(name) = m.remove_one::<String>(EQUATION_ID) {
+            self.equation = name;
+        }
+        for f in equations::flags() {
+            let v = match f.kind {
+                Kind::Real => m.remove_one::<f64>(f.name).map(ArgValue::Real),
+                Kind::Complex => m.remove_one(f.name).map(ArgValue::Complex),
+                _ => m.remove_one::<String>(f.name).map(ArgValue::Text),
+            };
+            if v.is_some() {
+                self.set(f, v);
+            }
+        }
+        Ok(())
+    }
+}
+
+impl clap::Args for EquationArgs {
+    fn group_id() -> Option<clap::Id> {
+        Some(clap::Id::from("EquationArgs"))
+    }
+    fn augment_args(cmd: clap::Command) -> clap::Command {
+        use clap::{Arg, ArgAction, value_parser};
+        let names = equations::names().join(", ");
+        let mut cmd = cmd
+            .group(
+                clap::ArgGroup::new("EquationArgs")
+                    .multiple(true)
+                    .args(Self::ids()),
+            )
+            .arg(
+                Arg::new(EQUATION_ID)
+                    .value_name("EQUATION")
+                    .value_parser(value_parser!(String))
+                    .action(ArgAction::Set)
+                    .help(format!("Test equation: {names}"))
+                    .short('e')
+                    .long("equation")
+                    .default_value(equations::DEFAULT_EQUATION),
+            );
+        for f in equations::flags() {
+            let arg = Arg::new(f.name)
+                .value_name(f.value_name)
+                .action(ArgAction::Set)
+                .help(f.help_text())
+                .long(f.name);
+            let arg = match f.kind {
+                Kind::Real => arg.value_parser(value_parser!(f64)),
+                Kind::Complex => arg.value_parser(scalar_parse_complex_arg),
+                _ => arg.value_parser(value_parser!(String)),
+            };
+            // Matrices are paths or inline text, never negative numbers.
+            let arg = match f.kind {
+                Kind::Matrix => arg,
+                _ => arg.allow_hyphen_values(true),
+            };
+            cmd = cmd.arg(arg);
+        }
+        cmd
+    }
+    fn augment_args_for_update(cmd: clap::Command) -> clap::Command {
+        Self::augment_args(cmd)
+    }
+}
+
+/// A number (`0.5`) or a vector (inline, .csv, .mtx).
+fn parse_state(arg: &str, s: &str) -> crate::Result<Value> {
+    match s.trim().parse::<f64>() {
+        Ok(v) => Ok(Value::Number(v)),
+        Err(_) => crate::input::parse_vector(arg, s)
+            .map(Value::Vector)
+            .map_err(|e| crate::Error::Input(e.to_string())),
+    }
 }
 
 fn parse_pair(arg: &str, s: &str) -> crate::Result<(f64, f64)> {
@@ -407,37 +494,34 @@ fn scalar_parse_complex_arg(s: &str) -> Result<crate::equations::Complex<f64>, S
 
 impl EquationArgs {
     pub fn resolve(&self) -> crate::Result<AnyEquation> {
-        let (x0, x0_vec) = match &self.x0 {
-            Some(s) => parse_state("--x0", s)?,
-            None => (None, None),
+        let mut p = Params::default();
+        // The states first, then the matrices and pairs: the order their text is read in.
+        let text = |f: &Flag| match self.get(f.name) {
+            Some(ArgValue::Text(s)) => Some(s.clone()),
+            _ => None,
         };
-        let (v0, v0_vec) = match &self.v0 {
-            Some(s) => parse_state("--v0", s)?,
-            None => (None, None),
-        };
-        AnyEquation::from_name(
-            &self.equation,
-            &Params {
-                lambda: self.lambda,
-                g: self.g,
-                k: self.k,
-                d: self.d,
-                c: self.c,
-                x0,
-                v0,
-                x0_vec,
-                v0_vec,
-                jacobian: parse_matrix_arg("--jacobian", &self.jacobian)?,
-                mass: parse_matrix_arg("--mass", &self.mass)?,
-                stiffness: parse_matrix_arg("--stiffness", &self.stiffness)?,
-                damping: parse_matrix_arg("--damping", &self.damping)?,
-                rayleigh: self
-                    .rayleigh
-                    .as_deref()
-                    .map(|s| parse_pair("--rayleigh", s))
-                    .transpose()?,
-            },
-        )
+        for f in equations::flags() {
+            let arg = f.long();
+            let v = match (f.kind, self.get(f.name)) {
+                (_, None) => continue,
+                (Kind::Real, Some(ArgValue::Real(v))) => Value::Real(*v),
+                (Kind::Complex, Some(ArgValue::Complex(z))) => Value::Complex(*z),
+                (Kind::State, _) => parse_state(&arg, &text(f).unwrap_or_default())?,
+                (Kind::Matrix, _) => Value::Matrix(
+                    crate::input::parse_matrix(&arg, &text(f).unwrap_or_default())
+                        .map_err(|e| crate::Error::Input(e.to_string()))?,
+                ),
+                (Kind::Pair, _) => {
+                    let (a, b) = parse_pair(&arg, &text(f).unwrap_or_default())?;
+                    Value::Pair(a, b)
+                }
+                (_, Some(other)) => {
+                    return Err(crate::Error::invalid(&arg, other, "a number"));
+                }
+            };
+            p.set(f.name, v);
+        }
+        AnyEquation::from_name(&self.equation, &p)
     }
 }
 

@@ -91,8 +91,7 @@ pub fn table_report(a: &TableArgs) -> anyhow::Result<crate::analysis::table::Sum
     for m in &methods {
         work += crate::analysis::table::table_work(m)?;
     }
-    let spring =
-        crate::equations::AnyEquation::from_name("spring", &crate::equations::Params::default())?;
+    let spring = crate::equations::SPRING.default_equation()?;
     let refs: Vec<&crate::methods::Method> = methods.iter().collect();
     crate::analysis::budget::check_memory("this table", &refs, &spring, methods.len())?;
     a.budget

@@ -180,18 +180,34 @@ fn log_range(s: &str, what: &str) -> crate::Result<(f64, f64)> {
     Ok((lo, hi))
 }
 
-/// The plane of a region map: the complex plane for `-e scalar`, the (dt sqrt(K), dt D) plane
-/// for the linear second-order equations; anything else is refused.
+/// The plane of a region map: the complex plane of h lambda or the (dt sqrt(K), dt D) plane,
+/// as the equation's description gives it; an equation without one is refused.
 pub fn region_plane(equation: &str) -> crate::Result<Plane> {
-    match equation.to_ascii_lowercase().as_str() {
-        "scalar" => Ok(Plane::Complex),
-        "spring" | "damping" | "oscillator" => Ok(Plane::SecondOrder),
-        _ => Err(Error::invalid(
-            "--equation",
-            equation,
-            "a region map is of a linear test equation: scalar (the complex plane of h lambda) \
-             or spring, damping, oscillator (the (dt sqrt(K), dt D) plane)",
-        )),
+    use crate::equations::RegionPlane;
+    let plane = crate::equations::lookup(&equation.to_ascii_lowercase()).and_then(|d| d.plane);
+    match plane {
+        Some(RegionPlane::Complex) => Ok(Plane::Complex),
+        Some(RegionPlane::SecondOrder) => Ok(Plane::SecondOrder),
+        None => {
+            let with = |p: RegionPlane| {
+                crate::equations::EQUATIONS
+                    .iter()
+                    .filter(|d| d.plane == Some(p))
+                    .map(|d| d.name)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            Err(Error::invalid(
+                "--equation",
+                equation,
+                format!(
+                    "a region map is of a linear test equation: {} (the complex plane of h \
+                     lambda) or {} (the (dt sqrt(K), dt D) plane)",
+                    with(RegionPlane::Complex),
+                    with(RegionPlane::SecondOrder)
+                ),
+            ))
+        }
     }
 }
 
@@ -240,21 +256,19 @@ pub fn parse_window(s: &str, plane: Plane) -> crate::Result<Window> {
 /// Refuse the inputs a kind does not use: each named with its value and what the kind takes.
 fn refuse_ignored(a: &PlotArgs) -> crate::Result<()> {
     let e = &a.equation;
-    let some = |v: Option<String>| v;
-    let params: Vec<(&str, Option<String>)> = vec![
-        ("--lambda", e.lambda.map(|l| l.to_string())),
-        ("--g", e.g.map(|v| v.to_string())),
-        ("--k", e.k.map(|v| v.to_string())),
-        ("--d", e.d.map(|v| v.to_string())),
-        ("--c", e.c.map(|v| v.to_string())),
-        ("--x0", some(e.x0.clone())),
-        ("--v0", some(e.v0.clone())),
-        ("--jacobian", some(e.jacobian.clone())),
-        ("--mass", some(e.mass.clone())),
-        ("--stiffness", some(e.stiffness.clone())),
-        ("--damping", some(e.damping.clone())),
-        ("--rayleigh", some(e.rayleigh.clone())),
-    ];
+    // Every equation flag, given or not, by its long name.
+    let longs: Vec<String> = crate::equations::flags().iter().map(|f| f.long()).collect();
+    let params: Vec<(&str, Option<String>)> = crate::equations::flags()
+        .iter()
+        .zip(&longs)
+        .map(|(f, long)| (long.as_str(), e.get(f.name).map(|v| v.to_string())))
+        .collect();
+    let states: Vec<(&str, Option<String>)> = crate::equations::flags()
+        .iter()
+        .zip(&longs)
+        .filter(|(f, _)| f.kind == crate::equations::Kind::State)
+        .map(|(f, long)| (long.as_str(), e.get(f.name).map(|v| v.to_string())))
+        .collect();
     let time: Vec<(&str, Option<String>)> = vec![
         ("--t-end", a.time.t_end.map(|v| v.to_string())),
         ("--periods", a.time.periods.map(|v| v.to_string())),
@@ -295,11 +309,7 @@ fn refuse_ignored(a: &PlotArgs) -> crate::Result<()> {
             [vec![velocity, window], time, work_only]
                 .concat()
                 .into_iter()
-                .chain(
-                    params
-                        .into_iter()
-                        .filter(|(f, _)| *f == "--x0" || *f == "--v0"),
-                )
+                .chain(states)
                 .collect(),
             "an amplification figure is of the one-step map over scaled steps: it takes --dt \
              LO:HI, --points and the equation's coefficients, not a start or an end"

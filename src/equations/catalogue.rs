@@ -1,38 +1,316 @@
-//! The catalogue of test equations: names, parameters with their defaults, and the
-//! construction of a validated equation from a name and the user's parameters.
+//! The registry's machinery: how an equation describes itself ([`Description`]: its name,
+//! formula, typed parameters, construction, rate and figure labels), the parameter values a
+//! user gives ([`Params`], [`Values`]), and what the rest of teq derives from the registry
+//! ([`super::EQUATIONS`]): `-e` names and suggestions, `teq equations`, the command-line flags
+//! and their help, the fields of case and scene files, unused-parameter errors, figure labels.
+//! Nothing outside `src/equations/` names an equation or spells one of its parameters.
 
 use serde::Serialize;
 
-use std::sync::Arc;
+use std::collections::BTreeMap;
 
-use super::RATE_RANGE;
-use super::system::{SecondOrder, SystemSpec, linear};
-use super::{
-    AnyEquation, Complex, ComplexScalar, Constant, Drag, Oscillator, OscillatorKind, Scalar,
-};
+use super::{AnyEquation, Complex, EQUATIONS, RATE_RANGE};
 use crate::error::{Error, Result};
 use crate::input::MatrixData;
 
-/// Memory a system takes per degree of freedom besides its matrices' entries (its vectors,
-/// modes and factors): a 5e7-DOF diagonal stiffness read from a Matrix Market file took
-/// 23.7 GB, 475 bytes per degree of freedom.
-pub const SYSTEM_BYTES_PER_DOF: f64 = 512.0;
-
-/// Refuse a system of `n` degrees of freedom (the size of the matrix given by `flag`) that
-/// would not fit in memory, before it is built: a Matrix Market header of 5e7 x 5e7 with 3
-/// entries is a few bytes of file.
-fn check_system_size(flag: &str, n: usize) -> Result<()> {
-    let n = n as f64;
-    crate::error::check_bytes(
-        "this system",
-        SYSTEM_BYTES_PER_DOF * n,
-        format!(
-            "{flag} is {n:.0} x {n:.0}: about {SYSTEM_BYTES_PER_DOF:.0} bytes per degree of freedom for its state, modes and factors"
-        ),
-    )
+/// What a parameter's value is, and so how each input reads it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// A real number.
+    Real,
+    /// A real or complex number (`-1`, `2i`, `-1+2i`).
+    Complex,
+    /// An initial state: a number, or a vector for a system (inline, .csv or .mtx).
+    State,
+    /// A matrix: inline `[[..],[..]]`, a .csv or a .mtx file.
+    Matrix,
+    /// Two numbers `A,B` (`[a, b]` in a case or scene file).
+    Pair,
 }
 
-/// The parameters a user may give on the command line; `None` takes the equation's default.
+impl Kind {
+    /// Where the flags of this kind stand among the others (coefficients, then the initial
+    /// state, then matrices), so that the help lists them in that order.
+    fn rank(self) -> u8 {
+        match self {
+            Kind::Real | Kind::Complex => 0,
+            Kind::State => 1,
+            Kind::Matrix | Kind::Pair => 2,
+        }
+    }
+}
+
+/// A flag a parameter is given by: `--NAME` on the command line, `NAME` in a case file and
+/// in a scene file's `[equation]` table. Equations that share a flag share its definition.
+#[derive(Debug, PartialEq)]
+pub struct Flag {
+    pub name: &'static str,
+    pub kind: Kind,
+    /// The help text before its default (the registry adds `[default: ...]` from the
+    /// equations that take the flag).
+    pub help: &'static str,
+    /// Said after the defaults in the help.
+    pub note: Option<&'static str>,
+    /// The value's name in the help (`K`, `MATRIX`, `ALPHA,BETA`).
+    pub value_name: &'static str,
+}
+
+impl Flag {
+    /// `--NAME`.
+    pub fn long(&self) -> String {
+        format!("--{}", self.name)
+    }
+
+    /// The help text: the flag's meaning and the defaults of the equations that take it,
+    /// e.g. `[default: 0; 1 for damping and drag]`.
+    pub fn help_text(&'static self) -> String {
+        // (default, equations), in the registry's order.
+        let mut groups: Vec<(String, Vec<&str>)> = Vec::new();
+        for d in EQUATIONS {
+            for p in d.params.iter().filter(|p| std::ptr::eq(p.flag, self)) {
+                if let Default::Number(v) = p.default {
+                    match groups.iter_mut().find(|(g, _)| *g == v.to_string()) {
+                        Some((_, names)) => names.push(d.name),
+                        None => groups.push((v.to_string(), vec![d.name])),
+                    }
+                }
+            }
+        }
+        let mut parts: Vec<String> = Vec::new();
+        let largest = groups.iter().map(|(_, n)| n.len()).max().unwrap_or(0);
+        let leads = groups.first().is_some_and(|(_, n)| {
+            n.len() == largest && groups.iter().skip(1).all(|(_, m)| m.len() < largest)
+        });
+        let sep = if leads || groups.len() <= 1 {
+            "; "
+        } else {
+            ", "
+        };
+        for (i, (v, names)) in groups.iter().enumerate() {
+            if groups.len() == 1 || (i == 0 && leads) {
+                parts.push(v.clone());
+            } else {
+                parts.push(format!("{v} for {}", and_list(names)));
+            }
+        }
+        let mut default = parts.join(sep);
+        if let Some(note) = self.note {
+            if !default.is_empty() {
+                default.push_str("; ");
+            }
+            default.push_str(note);
+        }
+        if default.is_empty() {
+            self.help.to_string()
+        } else {
+            format!("{} [default: {default}]", self.help)
+        }
+    }
+}
+
+/// The initial position (or the state of a first-order equation), which every equation takes.
+pub static X0: Flag = Flag {
+    name: "x0",
+    kind: Kind::State,
+    help: "Initial position: a number, or a vector for a system (inline `[1, 0.5]`, .csv or .mtx)",
+    note: Some("a system's excites every mode, see docs/systems.md"),
+    value_name: "X0",
+};
+
+/// The initial velocity of a second-order equation.
+pub static V0: Flag = Flag {
+    name: "v0",
+    kind: Kind::State,
+    help: "Initial velocity, a number or a vector",
+    note: None,
+    value_name: "V0",
+};
+
+/// `a`, `a and b`, `a, b and c`.
+fn and_list(names: &[&str]) -> String {
+    match names {
+        [] => String::new(),
+        [one] => one.to_string(),
+        [init @ .., last] => format!("{} and {last}", init.join(", ")),
+    }
+}
+
+/// A parameter's default: a number, or a description (`(required)`, `identity`, a formula).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Default {
+    Number(f64),
+    Text(&'static str),
+}
+
+impl std::fmt::Display for Default {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Default::Number(v) => write!(f, "{v}"),
+            Default::Text(t) => f.write_str(t),
+        }
+    }
+}
+
+/// What a real parameter's value must be.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Check {
+    /// Finite.
+    Finite,
+    /// Finite and > 0.
+    Positive,
+    /// Finite and >= 0.
+    NonNegative,
+}
+
+impl Check {
+    pub fn apply(self, arg: &str, v: f64) -> Result<f64> {
+        match self {
+            Check::Finite => finite(arg, v),
+            Check::Positive => positive(arg, v),
+            Check::NonNegative => non_negative(arg, v),
+        }
+    }
+}
+
+/// One parameter of one equation.
+#[derive(Debug)]
+pub struct Param {
+    pub flag: &'static Flag,
+    pub default: Default,
+    /// Its meaning, as `teq equations` shows it.
+    pub meaning: &'static str,
+    /// What a real value (or one number of a state) must be.
+    pub check: Check,
+}
+
+/// The plane of a region map of an equation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RegionPlane {
+    /// `z = h lambda`.
+    Complex,
+    /// `(dt sqrt(K), dt D)`.
+    SecondOrder,
+}
+
+/// An equation's description of itself: everything the rest of teq knows about it.
+pub struct Description {
+    pub name: &'static str,
+    /// Other names `-e` accepts.
+    pub aliases: &'static [&'static str],
+    pub formula: &'static str,
+    /// 1 for `y' = f(t, y)`, 2 for `a = a(t, x, v)`.
+    pub order: u32,
+    /// Its parameters, in the order `teq equations` lists them.
+    pub params: &'static [Param],
+    /// The rate that scales dt, as `teq equations` states it.
+    pub rate: &'static str,
+    /// The label of the scaled-step axis of its figures (`dt·√K`).
+    pub scaled_label: &'static str,
+    /// The plane of its region map, if it has one.
+    pub plane: Option<RegionPlane>,
+    /// One degree of freedom: a vector state must have exactly one entry.
+    pub one_dof: bool,
+    /// Build the validated equation from the given values.
+    pub build: fn(&Values) -> Result<AnyEquation>,
+}
+
+impl std::fmt::Debug for Description {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Description")
+            .field("name", &self.name)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Description {
+    /// The equation with the parameters `p` (its defaults for the rest), as `-e` builds it.
+    pub fn with(&self, p: &Params) -> Result<AnyEquation> {
+        AnyEquation::from_name(self.name, p)
+    }
+
+    /// The equation with its defaults.
+    pub fn default_equation(&self) -> Result<AnyEquation> {
+        self.with(&Params::default())
+    }
+
+    /// The flags this equation takes, as `--NAME`.
+    pub fn takes(&self) -> Vec<String> {
+        self.params.iter().map(|p| p.flag.long()).collect()
+    }
+
+    pub fn takes_flag(&self, flag: &Flag) -> bool {
+        self.params.iter().any(|p| std::ptr::eq(p.flag, flag))
+    }
+
+    /// The parameter given by `flag`, if this equation takes it.
+    pub fn param(&self, flag: &Flag) -> Option<&'static Param> {
+        self.params.iter().find(|p| std::ptr::eq(p.flag, flag))
+    }
+}
+
+/// The description of the equation named `name` (or one of its aliases).
+pub fn lookup(name: &str) -> Option<&'static Description> {
+    EQUATIONS
+        .iter()
+        .copied()
+        .find(|d| d.name == name || d.aliases.contains(&name))
+}
+
+/// The names `-e` accepts, in the registry's order.
+pub fn names() -> Vec<&'static str> {
+    EQUATIONS.iter().map(|d| d.name).collect()
+}
+
+/// Every flag of the registry once: coefficients, then initial state, then matrices, each
+/// in the order of first appearance.
+pub fn flags() -> Vec<&'static Flag> {
+    let mut out: Vec<&'static Flag> = Vec::new();
+    for d in EQUATIONS {
+        for p in d.params {
+            if !out.iter().any(|f| std::ptr::eq(*f, p.flag)) {
+                out.push(p.flag);
+            }
+        }
+    }
+    out.sort_by_key(|f| f.kind.rank());
+    out
+}
+
+/// The flag named `name` (without dashes).
+pub fn flag(name: &str) -> Option<&'static Flag> {
+    flags().into_iter().find(|f| f.name == name)
+}
+
+/// A parameter's value as given.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Complex(Complex<f64>),
+    /// A state given as one number.
+    Number(f64),
+    /// A state given as a vector.
+    Vector(Vec<f64>),
+    Matrix(MatrixData),
+    Pair(f64, f64),
+}
+
+impl Value {
+    /// How an error quotes the value.
+    fn shown(&self) -> String {
+        match self {
+            Value::Real(v) | Value::Number(v) => v.to_string(),
+            Value::Complex(z) => z.to_string(),
+            Value::Vector(v) => format!("a vector of {} entries", v.len()),
+            Value::Matrix(m) => format!("a {} x {} matrix", m.rows(), m.cols()),
+            Value::Pair(a, b) => format!("{},{}", crate::num::Num(*a), crate::num::Num(*b)),
+        }
+    }
+}
+
+/// The parameters a user gives, by flag name without dashes (`k`, `x0`, `stiffness`): how the
+/// command line, case files and scene files pass them. The named fields are a typed shorthand
+/// for the parameters the first equations introduced (`Params { k: Some(4.0), ..default() }`);
+/// a value in `values` is given the same way.
 #[derive(Clone, Debug, Default)]
 pub struct Params {
     pub lambda: Option<Complex<f64>>,
@@ -52,6 +330,133 @@ pub struct Params {
     pub stiffness: Option<MatrixData>,
     pub damping: Option<MatrixData>,
     pub rayleigh: Option<(f64, f64)>,
+    /// Any parameter by its flag name (without dashes).
+    pub values: BTreeMap<String, Value>,
+}
+
+impl Params {
+    /// Set the parameter `name` (without dashes).
+    pub fn set(&mut self, name: &str, v: Value) {
+        self.values.insert(name.to_string(), v);
+    }
+
+    /// Every value given, by flag name (the typed fields first, `values` over them).
+    fn all(&self) -> BTreeMap<String, Value> {
+        let mut m = BTreeMap::new();
+        let mut put = |name: &str, v: Option<Value>| {
+            if let Some(v) = v {
+                m.insert(name.to_string(), v);
+            }
+        };
+        put("lambda", self.lambda.map(Value::Complex));
+        put("g", self.g.map(Value::Real));
+        put("k", self.k.map(Value::Real));
+        put("d", self.d.map(Value::Real));
+        put("c", self.c.map(Value::Real));
+        put(
+            "x0",
+            (self.x0_vec.clone().map(Value::Vector)).or(self.x0.map(Value::Number)),
+        );
+        put(
+            "v0",
+            (self.v0_vec.clone().map(Value::Vector)).or(self.v0.map(Value::Number)),
+        );
+        put("jacobian", self.jacobian.clone().map(Value::Matrix));
+        put("mass", self.mass.clone().map(Value::Matrix));
+        put("stiffness", self.stiffness.clone().map(Value::Matrix));
+        put("damping", self.damping.clone().map(Value::Matrix));
+        put("rayleigh", self.rayleigh.map(|(a, b)| Value::Pair(a, b)));
+        for (k, v) in &self.values {
+            m.insert(k.clone(), v.clone());
+        }
+        m
+    }
+}
+
+/// The values given to one equation, read through its parameters: a missing value takes the
+/// parameter's default, a real one is checked against the parameter's [`Check`].
+pub struct Values {
+    pub name: &'static str,
+    map: BTreeMap<String, Value>,
+}
+
+impl Values {
+    fn get(&self, p: &Param) -> Option<&Value> {
+        self.map.get(p.flag.name)
+    }
+
+    /// A real parameter (or a state given as one number), its default if not given.
+    pub fn real(&self, p: &Param) -> Result<f64> {
+        let v = match self.get(p) {
+            Some(Value::Real(v) | Value::Number(v)) => *v,
+            Some(Value::Complex(z)) if z.im == 0.0 => z.re,
+            Some(other) => {
+                return Err(Error::invalid(&p.flag.long(), other.shown(), "a number"));
+            }
+            None => match p.default {
+                Default::Number(v) => v,
+                Default::Text(_) => {
+                    return Err(Error::invalid(
+                        &p.flag.long(),
+                        "(missing)",
+                        format!("equation '{}' needs {}", self.name, p.flag.long()),
+                    ));
+                }
+            },
+        };
+        p.check.apply(&p.flag.long(), v)
+    }
+
+    /// A real or complex parameter, its default if not given (unchecked).
+    pub fn complex(&self, p: &Param) -> Complex<f64> {
+        match self.get(p) {
+            Some(Value::Complex(z)) => *z,
+            Some(Value::Real(v) | Value::Number(v)) => Complex::new(*v, 0.0),
+            _ => match p.default {
+                Default::Number(v) => Complex::new(v, 0.0),
+                Default::Text(_) => Complex::new(0.0, 0.0),
+            },
+        }
+    }
+
+    /// A state as given (a number becomes a vector of one entry), None for its default.
+    pub fn vector(&self, p: &Param) -> Option<Vec<f64>> {
+        match self.get(p)? {
+            Value::Vector(v) => Some(v.clone()),
+            Value::Number(v) | Value::Real(v) => Some(vec![*v]),
+            _ => None,
+        }
+    }
+
+    /// Whether the parameter was given.
+    pub fn given(&self, p: &Param) -> bool {
+        self.get(p).is_some()
+    }
+
+    pub fn matrix(&self, p: &Param) -> Option<MatrixData> {
+        match self.get(p)? {
+            Value::Matrix(m) => Some(m.clone()),
+            _ => None,
+        }
+    }
+
+    /// A required matrix: `Err` naming the flag when it is missing.
+    pub fn required_matrix(&self, p: &Param, what: &str) -> Result<MatrixData> {
+        self.matrix(p).ok_or_else(|| {
+            Error::invalid(
+                &p.flag.long(),
+                "(missing)",
+                format!("equation '{}' needs {} {what}", self.name, p.flag.long()),
+            )
+        })
+    }
+
+    pub fn pair(&self, p: &Param) -> Option<(f64, f64)> {
+        match self.get(p)? {
+            Value::Pair(a, b) => Some((*a, *b)),
+            _ => None,
+        }
+    }
 }
 
 /// One row of `teq equations`.
@@ -66,128 +471,34 @@ pub struct EquationInfo {
 
 #[derive(Clone, Debug, Serialize)]
 pub struct ParamInfo {
-    pub flag: &'static str,
+    pub flag: String,
     pub default: String,
     pub meaning: &'static str,
 }
 
-/// Names accepted by `-e`.
-pub const NAMES: [&str; 8] = [
-    "scalar",
-    "constant",
-    "spring",
-    "damping",
-    "oscillator",
-    "drag",
-    "linear",
-    "system",
-];
-
-fn param(flag: &'static str, default: impl ToString, meaning: &'static str) -> ParamInfo {
-    ParamInfo {
-        flag,
-        default: default.to_string(),
-        meaning,
-    }
-}
-
-/// The catalogue shown by `teq equations`.
+/// The catalogue shown by `teq equations`, from the registry.
 pub fn catalogue() -> Vec<EquationInfo> {
-    let x0 = || param("--x0", 1, "initial position");
-    let v0 = |d: f64| param("--v0", d, "initial velocity");
-    vec![
-        EquationInfo {
-            name: "scalar",
-            formula: "x' = lambda x (first order; lambda real or complex, e.g. -1+2i)",
-            order: 1,
-            parameters: vec![param("--lambda", -1, "eigenvalue"), x0()],
-            rate: "|lambda|",
-        },
-        EquationInfo {
-            name: "constant",
-            formula: "a = g",
-            order: 2,
-            parameters: vec![param("--g", -9.81, "acceleration"), x0(), v0(0.0)],
-            rate: "none (scaled dt = dt)",
-        },
-        EquationInfo {
-            name: "spring",
-            formula: "a = -K x",
-            order: 2,
-            parameters: vec![param("--k", 1, "stiffness per unit mass"), x0(), v0(0.0)],
-            rate: "sqrt(K)",
-        },
-        EquationInfo {
-            name: "damping",
-            formula: "a = -D v",
-            order: 2,
-            parameters: vec![param("--d", 1, "damping per unit mass"), x0(), v0(1.0)],
-            rate: "D",
-        },
-        EquationInfo {
-            name: "oscillator",
-            formula: "a = -K x - D v (under-, critically or over-damped)",
-            order: 2,
-            parameters: vec![
-                param("--k", 1, "stiffness"),
-                param("--d", 0.2, "damping"),
-                x0(),
-                v0(0.0),
-            ],
-            rate: "sqrt(K)",
-        },
-        EquationInfo {
-            name: "drag",
-            formula: "a = -c v |v| (nonlinear quadratic drag)",
-            order: 2,
-            parameters: vec![param("--c", 1, "drag coefficient"), x0(), v0(1.0)],
-            rate: "c |v0|",
-        },
-        EquationInfo {
-            name: "linear",
-            formula: "y' = J y (any real n x n J); J = [[0, I], [A, B]] is the second-order a = A x + B v",
-            order: 1,
-            parameters: vec![
-                param(
-                    "--jacobian",
-                    "(required)",
-                    "J: inline [[..],[..]], a .csv or a .mtx file",
-                ),
-                param(
-                    "--x0",
-                    "x0_i = 2 frac(0.5 + (i+1) phi) - 1",
-                    "initial state (a vector)",
-                ),
-                param("--v0", 0, "initial velocity (block form only)"),
-            ],
-            rate: "the largest |lambda| of J",
-        },
-        EquationInfo {
-            name: "system",
-            formula: "M a = -K x - D v (M SPD, K symmetric PSD, D any)",
-            order: 2,
-            parameters: vec![
-                param("--mass", "identity", "M: inline, .csv or .mtx"),
-                param(
-                    "--stiffness",
-                    "(required)",
-                    "K: inline, .csv or .mtx (sparse storage for a coordinate file)",
-                ),
-                param("--damping", "none", "D: inline, .csv or .mtx"),
-                param("--rayleigh", "none", "ALPHA,BETA for D = ALPHA M + BETA K"),
-                param(
-                    "--x0",
-                    "x0_i = 2 frac(0.5 + (i+1) phi) - 1",
-                    "initial position (a vector; every mode excited)",
-                ),
-                param("--v0", 0, "initial velocity (a vector)"),
-            ],
-            rate: "the stiffest mode's omega",
-        },
-    ]
+    EQUATIONS
+        .iter()
+        .map(|d| EquationInfo {
+            name: d.name,
+            formula: d.formula,
+            order: d.order,
+            parameters: d
+                .params
+                .iter()
+                .map(|p| ParamInfo {
+                    flag: p.flag.long(),
+                    default: p.default.to_string(),
+                    meaning: p.meaning,
+                })
+                .collect(),
+            rate: d.rate,
+        })
+        .collect()
 }
 
-fn finite(arg: &str, v: f64) -> Result<f64> {
+pub fn finite(arg: &str, v: f64) -> Result<f64> {
     if v.is_finite() {
         Ok(v)
     } else {
@@ -195,7 +506,7 @@ fn finite(arg: &str, v: f64) -> Result<f64> {
     }
 }
 
-fn positive(arg: &str, v: f64) -> Result<f64> {
+pub fn positive(arg: &str, v: f64) -> Result<f64> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
@@ -203,8 +514,16 @@ fn positive(arg: &str, v: f64) -> Result<f64> {
     }
 }
 
+pub fn non_negative(arg: &str, v: f64) -> Result<f64> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(Error::invalid(arg, v, "a finite number >= 0"))
+    }
+}
+
 /// Whether the rate that `v` sets (`rate`) is zero or within [`RATE_RANGE`].
-fn representable(arg: &str, v: impl ToString, rate: f64, what: &str) -> Result<()> {
+pub fn representable(arg: &str, v: impl ToString, rate: f64, what: &str) -> Result<()> {
     if rate == 0.0 || (1.0 / RATE_RANGE..=RATE_RANGE).contains(&rate) {
         Ok(())
     } else {
@@ -221,192 +540,62 @@ fn representable(arg: &str, v: impl ToString, rate: f64, what: &str) -> Result<(
     }
 }
 
-fn non_negative(arg: &str, v: f64) -> Result<f64> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(Error::invalid(arg, v, "a finite number >= 0"))
-    }
-}
-
 impl AnyEquation {
     /// Build an equation from its name and the user's parameters, rejecting parameters that
     /// the equation does not take (so that a typo is not silently ignored).
     pub fn from_name(name: &str, p: &Params) -> Result<Self> {
-        let shown = |m: &Option<MatrixData>| {
-            m.as_ref()
-                .map(|m| format!("a {} x {} matrix", m.rows(), m.cols()))
-        };
-        let given: [(&str, Option<String>); 12] = [
-            ("--lambda", p.lambda.map(|z| z.to_string())),
-            ("--g", p.g.map(|v| v.to_string())),
-            ("--k", p.k.map(|v| v.to_string())),
-            ("--d", p.d.map(|v| v.to_string())),
-            ("--c", p.c.map(|v| v.to_string())),
-            ("--x0", p.x0.map(|v| v.to_string())),
-            ("--v0", p.v0.map(|v| v.to_string())),
-            ("--jacobian", shown(&p.jacobian)),
-            ("--mass", shown(&p.mass)),
-            ("--stiffness", shown(&p.stiffness)),
-            ("--damping", shown(&p.damping)),
-            (
-                "--rayleigh",
-                p.rayleigh
-                    .map(|(a, b)| format!("{},{}", crate::num::Num(a), crate::num::Num(b))),
-            ),
-        ];
-        let takes: &[&str] = match name {
-            "scalar" => &["--lambda", "--x0"],
-            "constant" => &["--g", "--x0", "--v0"],
-            "spring" => &["--k", "--x0", "--v0"],
-            "damping" => &["--d", "--x0", "--v0"],
-            "oscillator" => &["--k", "--d", "--x0", "--v0"],
-            "drag" => &["--c", "--x0", "--v0"],
-            "linear" => &["--jacobian", "--x0", "--v0"],
-            "system" => &[
-                "--mass",
-                "--stiffness",
-                "--damping",
-                "--rayleigh",
-                "--x0",
-                "--v0",
-            ],
-            _ => {
-                return Err(Error::UnknownEquation {
-                    name: name.to_string(),
-                    suggestion: crate::error::suggest(name, NAMES),
-                });
-            }
-        };
-        for (flag, value) in &given {
-            if let Some(value) = value
-                && !takes.contains(flag)
+        let d = lookup(name).ok_or_else(|| Error::UnknownEquation {
+            name: name.to_string(),
+            suggestion: crate::error::suggest(name, names()),
+        })?;
+        let mut map = p.all();
+        for f in flags() {
+            if let Some(v) = map.get(f.name)
+                && !d.takes_flag(f)
             {
                 return Err(Error::invalid(
-                    flag,
-                    value,
+                    &f.long(),
+                    v.shown(),
                     format!(
-                        "equation '{name}' does not take {flag}; it takes {}",
-                        takes.join(", ")
+                        "equation '{}' does not take {}; it takes {}",
+                        d.name,
+                        f.long(),
+                        d.takes().join(", ")
                     ),
                 ));
             }
         }
-        let vector = |v: &Option<Vec<f64>>, s: Option<f64>| v.clone().or(s.map(|s| vec![s]));
-        match name {
-            "linear" => {
-                let j = p.jacobian.clone().ok_or_else(|| {
-                    Error::invalid(
-                        "--jacobian",
-                        "(missing)",
-                        "equation 'linear' needs --jacobian J",
-                    )
-                })?;
-                check_system_size("--jacobian", j.rows())?;
-                return linear(j, vector(&p.x0_vec, p.x0), vector(&p.v0_vec, p.v0));
-            }
-            "system" => {
-                let stiffness = p.stiffness.clone().ok_or_else(|| {
-                    Error::invalid(
-                        "--stiffness",
-                        "(missing)",
-                        "equation 'system' needs --stiffness K",
-                    )
-                })?;
-                check_system_size("--stiffness", stiffness.rows())?;
-                let sys = SecondOrder::new(SystemSpec {
-                    mass: p.mass.clone(),
-                    stiffness,
-                    damping: p.damping.clone(),
-                    rayleigh: p.rayleigh,
-                    x0: vector(&p.x0_vec, p.x0),
-                    v0: vector(&p.v0_vec, p.v0),
-                })?;
-                return Ok(AnyEquation::System(Arc::new(sys)));
-            }
-            _ => {}
+        if let Some(unknown) = map.keys().find(|k| flag(k).is_none()) {
+            return Err(Error::invalid(
+                &format!("--{unknown}"),
+                map[unknown].shown(),
+                format!(
+                    "a parameter of some equation; equation '{}' takes {}",
+                    d.name,
+                    d.takes().join(", ")
+                ),
+            ));
         }
-        // One degree of freedom: a vector state must have one entry.
-        let one = |arg: &str, v: &Option<Vec<f64>>, s: Option<f64>| -> Result<Option<f64>> {
-            match v {
-                None => Ok(s),
-                Some(v) if v.len() == 1 => Ok(Some(v[0])),
-                Some(v) => Err(Error::invalid(
-                    arg,
-                    format!("a vector of {} entries", v.len()),
-                    format!("one number: equation '{name}' has one degree of freedom"),
-                )),
-            }
-        };
-        let (px0, pv0) = (one("--x0", &p.x0_vec, p.x0)?, one("--v0", &p.v0_vec, p.v0)?);
-        let p = &Params {
-            x0: px0,
-            v0: pv0,
-            ..p.clone()
-        };
-        let x0 = finite("--x0", p.x0.unwrap_or(1.0))?;
-        let oscillator = |kind, k: f64, d: f64, v0| -> Result<AnyEquation> {
-            representable("--k", k, k.sqrt(), "sqrt(K)")?;
-            representable("--d", d, d, "D")?;
-            if k > 0.0 && d > 0.0 {
-                representable("--d", d, k / d, "K / D")?;
-            }
-            Ok(AnyEquation::Oscillator(Oscillator::new(
-                kind,
-                k,
-                d,
-                x0,
-                finite("--v0", v0)?,
-            )))
-        };
-        match name {
-            "scalar" => {
-                let lambda = p.lambda.unwrap_or(Complex::new(-1.0, 0.0));
-                finite("--lambda", lambda.re)?;
-                finite("--lambda", lambda.im)?;
-                let given = if lambda.im == 0.0 {
-                    crate::num::Num(lambda.re).to_string()
-                } else {
-                    crate::num::complex(lambda)
-                };
-                representable("--lambda", given, lambda.norm(), "|lambda|")?;
-                Ok(if lambda.im == 0.0 {
-                    AnyEquation::Scalar(Scalar::new(lambda.re, x0))
-                } else {
-                    AnyEquation::ComplexScalar(ComplexScalar::new(lambda, x0))
-                })
-            }
-            "constant" => Ok(AnyEquation::Constant(Constant {
-                g: finite("--g", p.g.unwrap_or(-9.81))?,
-                x0,
-                v0: finite("--v0", p.v0.unwrap_or(0.0))?,
-            })),
-            "spring" => oscillator(
-                OscillatorKind::Spring,
-                positive("--k", p.k.unwrap_or(1.0))?,
-                0.0,
-                p.v0.unwrap_or(0.0),
-            ),
-            "damping" => oscillator(
-                OscillatorKind::Damping,
-                0.0,
-                positive("--d", p.d.unwrap_or(1.0))?,
-                p.v0.unwrap_or(1.0),
-            ),
-            "oscillator" => oscillator(
-                OscillatorKind::Oscillator,
-                positive("--k", p.k.unwrap_or(1.0))?,
-                non_negative("--d", p.d.unwrap_or(0.2))?,
-                p.v0.unwrap_or(0.0),
-            ),
-            _ => {
-                let c = positive("--c", p.c.unwrap_or(1.0))?;
-                let v0 = finite("--v0", p.v0.unwrap_or(1.0))?;
-                representable("--c", c, c, "c")?;
-                representable("--v0", v0, c * v0.abs(), "c |v0|")?;
-                Ok(AnyEquation::Drag(Drag { c, x0, v0 }))
+        if d.one_dof {
+            // One degree of freedom: a vector state must have one entry.
+            for param in d.params.iter().filter(|p| p.flag.kind == Kind::State) {
+                if let Some(Value::Vector(v)) = map.get(param.flag.name) {
+                    if v.len() != 1 {
+                        return Err(Error::invalid(
+                            &param.flag.long(),
+                            format!("a vector of {} entries", v.len()),
+                            format!(
+                                "one number: equation '{}' has one degree of freedom",
+                                d.name
+                            ),
+                        ));
+                    }
+                    let one = Value::Number(v[0]);
+                    map.insert(param.flag.name.to_string(), one);
+                }
             }
         }
+        (d.build)(&Values { name: d.name, map })
     }
 }
 
@@ -441,6 +630,37 @@ mod tests {
             };
             let err = AnyEquation::from_name("spring", &p).unwrap_err();
             assert!(err.to_string().contains("--k"), "{err}");
+        }
+    }
+
+    #[test]
+    fn every_name_is_unique_and_every_flag_has_one_kind() {
+        let names = names();
+        for (i, n) in names.iter().enumerate() {
+            assert!(!names[i + 1..].contains(n), "{n} twice");
+        }
+        let fs = flags();
+        for (i, f) in fs.iter().enumerate() {
+            assert!(
+                fs[i + 1..].iter().all(|g| g.name != f.name),
+                "{} twice",
+                f.name
+            );
+        }
+    }
+
+    #[test]
+    fn help_states_each_equations_default() {
+        assert_eq!(and_list(&["a", "b", "c"]), "a, b and c");
+        for f in flags() {
+            let h = f.help_text();
+            for d in EQUATIONS {
+                if let Some(p) = d.param(f)
+                    && let Default::Number(v) = p.default
+                {
+                    assert!(h.contains(&v.to_string()), "{}: {h}", f.name);
+                }
+            }
         }
     }
 }

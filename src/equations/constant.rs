@@ -3,11 +3,70 @@
 use crate::num::Num;
 use serde_json::json;
 
-use super::{Equation, EquationSummary, Monitor, Spectral, params};
+use super::catalogue::{V0, X0};
+use super::{
+    AnyEquation, Check, Default, Description, Equation, EquationSummary, Flag, Kind, Monitor,
+    Param, Spectral, Values, params,
+};
 use crate::dim::Fixed;
+use crate::error::Result;
 use crate::error::StepError;
 use crate::linalg::{DenseFactor, stage_matrix};
 use crate::real::Real;
+
+/// `--g`: the acceleration.
+pub static G: Flag = Flag {
+    name: "g",
+    kind: Kind::Real,
+    help: "Constant acceleration g",
+    note: None,
+    value_name: "G",
+};
+
+static PARAMS: [Param; 3] = [
+    Param {
+        flag: &G,
+        default: Default::Number(-9.81),
+        meaning: "acceleration",
+        check: Check::Finite,
+    },
+    Param {
+        flag: &X0,
+        default: Default::Number(1.0),
+        meaning: "initial position",
+        check: Check::Finite,
+    },
+    Param {
+        flag: &V0,
+        default: Default::Number(0.0),
+        meaning: "initial velocity",
+        check: Check::Finite,
+    },
+];
+
+/// `-e constant`.
+pub static CONSTANT: Description = Description {
+    name: "constant",
+    aliases: &[],
+    formula: "a = g",
+    order: 2,
+    params: &PARAMS,
+    rate: "none (scaled dt = dt)",
+    scaled_label: "dt·rate",
+    plane: None,
+    one_dof: true,
+    build,
+};
+
+fn build(v: &Values) -> Result<AnyEquation> {
+    let [g, x0, v0] = &PARAMS;
+    let x0 = v.real(x0)?;
+    Ok(AnyEquation::Constant(Constant {
+        g: v.real(g)?,
+        x0,
+        v0: v.real(v0)?,
+    }))
+}
 
 /// `a = g` with exact solution `v = v0 + g t`, `x = x0 + v0 t + g t^2 / 2` (slide 10). A method
 /// needs second-order accuracy in x to get the parabola right.

@@ -3,11 +3,70 @@
 use crate::num::Num;
 use serde_json::json;
 
-use super::{Block, Equation, EquationSummary, Monitor, Spectral, params};
+use super::catalogue::{V0, X0, representable};
+use super::{
+    AnyEquation, Block, Check, Default, Description, Equation, EquationSummary, Flag, Kind,
+    Monitor, Param, Spectral, Values, params,
+};
 use crate::dim::Fixed;
+use crate::error::Result;
 use crate::error::StepError;
 use crate::linalg::DenseFactor;
 use crate::real::Real;
+
+/// `--c`: the drag coefficient.
+pub static C: Flag = Flag {
+    name: "c",
+    kind: Kind::Real,
+    help: "Quadratic drag coefficient c",
+    note: None,
+    value_name: "C",
+};
+
+static PARAMS: [Param; 3] = [
+    Param {
+        flag: &C,
+        default: Default::Number(1.0),
+        meaning: "drag coefficient",
+        check: Check::Positive,
+    },
+    Param {
+        flag: &X0,
+        default: Default::Number(1.0),
+        meaning: "initial position",
+        check: Check::Finite,
+    },
+    Param {
+        flag: &V0,
+        default: Default::Number(1.0),
+        meaning: "initial velocity",
+        check: Check::Finite,
+    },
+];
+
+/// `-e drag`.
+pub static DRAG: Description = Description {
+    name: "drag",
+    aliases: &[],
+    formula: "a = -c v |v| (nonlinear quadratic drag)",
+    order: 2,
+    params: &PARAMS,
+    rate: "c |v0|",
+    scaled_label: "dt·c·v0",
+    plane: None,
+    one_dof: true,
+    build,
+};
+
+fn build(v: &Values) -> Result<AnyEquation> {
+    let [pc, px0, pv0] = &PARAMS;
+    let x0 = v.real(px0)?;
+    let c = v.real(pc)?;
+    let v0 = v.real(pv0)?;
+    representable(&pc.flag.long(), c, c, "c")?;
+    representable(&pv0.flag.long(), v0, c * v0.abs(), "c |v0|")?;
+    Ok(AnyEquation::Drag(Drag { c, x0, v0 }))
+}
 
 /// `a = -c v |v|` with exact solution `v(t) = v0 / (1 + c |v0| t)` and
 /// `x(t) = x0 + sign(v0) ln(1 + c |v0| t) / c`.

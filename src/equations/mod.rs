@@ -22,12 +22,16 @@ mod mode;
 mod oscillator;
 mod scalar;
 pub mod system;
+pub mod systems;
 
-pub use catalogue::{EquationInfo, NAMES, ParamInfo, Params, catalogue};
-pub use constant::Constant;
+pub use catalogue::{
+    Check, Default, Description, EquationInfo, Flag, Kind, Param, ParamInfo, Params, RegionPlane,
+    Value, Values, catalogue, flag, flags, lookup, names,
+};
+pub use constant::{CONSTANT, Constant};
 pub use drag::Drag;
 pub use mode::{Mode, ModeKind, Spectral};
-pub use oscillator::{Oscillator, OscillatorKind, Regime};
+pub use oscillator::{DAMPING, OSCILLATOR, Oscillator, OscillatorKind, Regime, SPRING};
 pub use scalar::{Complex, ComplexScalar, Scalar, parse_complex};
 pub use system::{FirstOrder, SecondOrder};
 
@@ -40,6 +44,24 @@ use crate::dim::Dim;
 use crate::error::StepError;
 use crate::linalg::StageFactor;
 use crate::real::Real;
+
+/// The registry: every equation teq knows, in the order `-e` lists them and `teq equations`
+/// shows them. Adding an equation is its file (a type implementing [`Equation`] and a
+/// [`Description`]), its `mod` line above, its variant in [`AnyEquation`] and
+/// [`with_equation!`], and its line here; see CONTRIBUTING.md.
+pub static EQUATIONS: &[&Description] = &[
+    &scalar::SCALAR,
+    &constant::CONSTANT,
+    &oscillator::SPRING,
+    &oscillator::DAMPING,
+    &oscillator::OSCILLATOR,
+    &drag::DRAG,
+    &systems::LINEAR,
+    &systems::SYSTEM,
+];
+
+/// The equation `-e` takes when none is named.
+pub const DEFAULT_EQUATION: &str = "spring";
 
 /// Rates (|lambda|, sqrt K, D, K / D, c |v0|) are kept within `1 / RATE_RANGE ..= RATE_RANGE`:
 /// the one-step maps square them and multiply them by steps of up to 1e6 / rate, and beyond

@@ -4,11 +4,147 @@
 use crate::num::Num;
 use serde_json::json;
 
-use super::{Block, Equation, EquationSummary, Mode, ModeKind, Monitor, Spectral, params};
+use super::catalogue::{V0, X0, representable};
+use super::{
+    AnyEquation, Block, Check, Default, Description, Equation, EquationSummary, Flag, Kind, Mode,
+    ModeKind, Monitor, Param, RegionPlane, Spectral, Values, params,
+};
 use crate::dim::Fixed;
+use crate::error::Result;
 use crate::error::StepError;
 use crate::linalg::{DenseFactor, stage_matrix};
 use crate::real::Real;
+
+/// `--k`: the stiffness per unit mass.
+pub static K: Flag = Flag {
+    name: "k",
+    kind: Kind::Real,
+    help: "Stiffness K (acceleration per unit displacement)",
+    note: None,
+    value_name: "K",
+};
+
+/// `--d`: the damping per unit mass.
+pub static D: Flag = Flag {
+    name: "d",
+    kind: Kind::Real,
+    help: "Damping D (acceleration per unit velocity)",
+    note: None,
+    value_name: "D",
+};
+
+const fn param(flag: &'static Flag, default: f64, meaning: &'static str, check: Check) -> Param {
+    Param {
+        flag,
+        default: Default::Number(default),
+        meaning,
+        check,
+    }
+}
+
+const START: Param = param(&X0, 1.0, "initial position", Check::Finite);
+
+static SPRING_PARAMS: [Param; 3] = [
+    param(&K, 1.0, "stiffness per unit mass", Check::Positive),
+    START,
+    param(&V0, 0.0, "initial velocity", Check::Finite),
+];
+
+static DAMPING_PARAMS: [Param; 3] = [
+    param(&D, 1.0, "damping per unit mass", Check::Positive),
+    START,
+    param(&V0, 1.0, "initial velocity", Check::Finite),
+];
+
+static OSCILLATOR_PARAMS: [Param; 4] = [
+    param(&K, 1.0, "stiffness", Check::Positive),
+    param(&D, 0.2, "damping", Check::NonNegative),
+    START,
+    param(&V0, 0.0, "initial velocity", Check::Finite),
+];
+
+/// `-e spring`.
+pub static SPRING: Description = Description {
+    name: "spring",
+    aliases: &[],
+    formula: "a = -K x",
+    order: 2,
+    params: &SPRING_PARAMS,
+    rate: "sqrt(K)",
+    scaled_label: "dt·√K",
+    plane: Some(RegionPlane::SecondOrder),
+    one_dof: true,
+    build: |v| {
+        let [k, x0, v0] = &SPRING_PARAMS;
+        let x0 = v.real(x0)?;
+        build(OscillatorKind::Spring, v.real(k)?, 0.0, x0, v, v0)
+    },
+};
+
+/// `-e damping`.
+pub static DAMPING: Description = Description {
+    name: "damping",
+    aliases: &[],
+    formula: "a = -D v",
+    order: 2,
+    params: &DAMPING_PARAMS,
+    rate: "D",
+    scaled_label: "dt·D",
+    plane: Some(RegionPlane::SecondOrder),
+    one_dof: true,
+    build: |v| {
+        let [d, x0, v0] = &DAMPING_PARAMS;
+        let x0 = v.real(x0)?;
+        build(OscillatorKind::Damping, 0.0, v.real(d)?, x0, v, v0)
+    },
+};
+
+/// `-e oscillator`.
+pub static OSCILLATOR: Description = Description {
+    name: "oscillator",
+    aliases: &[],
+    formula: "a = -K x - D v (under-, critically or over-damped)",
+    order: 2,
+    params: &OSCILLATOR_PARAMS,
+    rate: "sqrt(K)",
+    scaled_label: "dt·√K",
+    plane: Some(RegionPlane::SecondOrder),
+    one_dof: true,
+    build: |v| {
+        let [k, d, x0, v0] = &OSCILLATOR_PARAMS;
+        let x0 = v.real(x0)?;
+        let k = v.real(k)?;
+        build(OscillatorKind::Oscillator, k, v.real(d)?, x0, v, v0)
+    },
+};
+
+/// Check that `K` and `D` set representable rates (`sqrt(K)`, `D`, `K / D`).
+pub fn representable_rates(k: f64, d: f64) -> Result<()> {
+    representable(&K.long(), k, k.sqrt(), "sqrt(K)")?;
+    representable(&D.long(), d, d, "D")?;
+    if k > 0.0 && d > 0.0 {
+        representable(&D.long(), d, k / d, "K / D")?;
+    }
+    Ok(())
+}
+
+fn build(
+    kind: OscillatorKind,
+    k: f64,
+    d: f64,
+    x0: f64,
+    v: &Values,
+    v0: &Param,
+) -> Result<AnyEquation> {
+    representable_rates(k, d)?;
+    Ok(AnyEquation::Oscillator(Oscillator::new(
+        kind,
+        k,
+        d,
+        x0,
+        v.real(v0)?,
+    )))
+}
 
 /// Which catalogue entry an [`Oscillator`] came from; they differ in defaults, rate and name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -4,7 +4,11 @@
 use crate::num::Num;
 use serde_json::json;
 
-use super::{Block, Equation, EquationSummary, Mode, ModeKind, Monitor, Spectral, params};
+use super::catalogue::{X0, finite, representable};
+use super::{
+    AnyEquation, Block, Check, Default, Description, Equation, EquationSummary, Flag, Kind, Mode,
+    ModeKind, Monitor, Param, RegionPlane, Spectral, Values, params,
+};
 use crate::dim::Fixed;
 use crate::error::StepError;
 use crate::error::{Error, Result};
@@ -12,6 +16,70 @@ use crate::linalg::{DenseFactor, stage_matrix};
 use crate::real::Real;
 
 pub use nalgebra::Complex;
+
+/// `--lambda`: the eigenvalue, real or complex.
+pub static LAMBDA: Flag = Flag {
+    name: "lambda",
+    kind: Kind::Complex,
+    help: "Eigenvalue of the scalar equation, real or complex (`-1`, `2i`, `-1+2i`)",
+    note: None,
+    value_name: "LAMBDA",
+};
+
+static PARAMS: [Param; 2] = [
+    Param {
+        flag: &LAMBDA,
+        default: Default::Number(-1.0),
+        meaning: "eigenvalue",
+        check: Check::Finite,
+    },
+    Param {
+        flag: &X0,
+        default: Default::Number(1.0),
+        meaning: "initial position",
+        check: Check::Finite,
+    },
+];
+
+/// `-e scalar`.
+pub static SCALAR: Description = Description {
+    name: "scalar",
+    aliases: &[],
+    formula: "x' = lambda x (first order; lambda real or complex, e.g. -1+2i)",
+    order: 1,
+    params: &PARAMS,
+    rate: "|lambda|",
+    scaled_label: "dt·|λ|",
+    plane: Some(RegionPlane::Complex),
+    one_dof: true,
+    build,
+};
+
+/// A real or complex `lambda` as given (`--lambda`), checked finite and representable.
+pub fn read_lambda(v: &Values, p: &Param) -> Result<Complex<f64>> {
+    let lambda = v.complex(p);
+    let arg = p.flag.long();
+    finite(&arg, lambda.re)?;
+    finite(&arg, lambda.im)?;
+    let given = if lambda.im == 0.0 {
+        Num(lambda.re).to_string()
+    } else {
+        crate::num::complex(lambda)
+    };
+    representable(&arg, given, lambda.norm(), "|lambda|")?;
+    Ok(lambda)
+}
+
+fn build(v: &Values) -> Result<AnyEquation> {
+    let [lambda, x0] = &PARAMS;
+    let x0 = v.real(x0)?;
+    let lambda = read_lambda(v, lambda)?;
+    Ok(if lambda.im == 0.0 {
+        AnyEquation::Scalar(Scalar::new(lambda.re, x0))
+    } else {
+        AnyEquation::ComplexScalar(ComplexScalar::new(lambda, x0))
+    })
+}
 
 /// `x' = lambda x` with real `lambda` and exact solution `x0 exp(lambda t)`.
 #[derive(Clone, Copy, Debug, PartialEq)]

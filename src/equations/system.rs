@@ -13,8 +13,6 @@
 //! The exact solution is modal when the modes decouple (each mode's closed form, O(n^2) per
 //! evaluation), and otherwise `exp(tJ) y0` of the first-order Jacobian ([`LinearExact`]).
 
-use std::sync::Arc;
-
 use nalgebra::{Complex, DMatrix};
 use serde_json::json;
 
@@ -120,7 +118,7 @@ pub fn default_state(n: usize) -> Vec<f64> {
 const RATES: &str = "the one-step maps square rates and multiply them by steps; beyond 1e150 \
                      double precision overflows, as for the scalar equations";
 
-fn invalid(arg: &str, value: impl ToString, allowed: impl Into<String>) -> Error {
+pub(super) fn invalid(arg: &str, value: impl ToString, allowed: impl Into<String>) -> Error {
     Error::invalid(arg, value, allowed)
 }
 
@@ -135,7 +133,7 @@ fn check_matrix(arg: &str, m: &Matrix) -> Result<()> {
     Ok(())
 }
 
-fn square(arg: &str, m: crate::input::MatrixData) -> Result<Matrix> {
+pub(super) fn square(arg: &str, m: crate::input::MatrixData) -> Result<Matrix> {
     use crate::input::MatrixData;
     let (r, c) = (m.rows(), m.cols());
     if r != c {
@@ -164,7 +162,7 @@ pub struct SystemSpec {
     pub v0: Option<Vec<f64>>,
 }
 
-fn state(
+pub(super) fn state(
     arg: &str,
     given: Option<Vec<f64>>,
     n: usize,
@@ -327,7 +325,7 @@ impl SecondOrder {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn assemble(
+    pub(super) fn assemble(
         name: &'static str,
         mass: Mass,
         k: Matrix,
@@ -1249,69 +1247,4 @@ impl Equation for FirstOrder {
                 .then(|| 2.0 * std::f64::consts::PI / slowest),
         }
     }
-}
-
-/// `-e linear --jacobian J`: the second-order system `a = A x + B v` when J has the block form
-/// `[[0, I], [A, B]]` (then every method applies), else the first-order `y' = J y` (Runge-Kutta
-/// methods only).
-pub fn linear(
-    j: crate::input::MatrixData,
-    x0: Option<Vec<f64>>,
-    v0: Option<Vec<f64>>,
-) -> Result<super::AnyEquation> {
-    let j = square("--jacobian", j)?;
-    let n2 = j.n();
-    if n2 % 2 == 0 && n2 > 0 {
-        let n = n2 / 2;
-        let block =
-            (0..n).all(|r| (0..n2).all(|c| j.get(r, c) == if c == n + r { 1.0 } else { 0.0 }));
-        if block {
-            let pick = |off: usize| Matrix::Dense {
-                n,
-                data: (0..n)
-                    .flat_map(|r| (0..n).map(move |c| (r, c)))
-                    .map(|(r, c)| -j.get(n + r, off + c))
-                    .collect(),
-            };
-            let (k, d) = (pick(0), pick(n));
-            let has_d = d.first_non_finite().is_none() && d.to_dense().iter().any(|v| *v != 0.0);
-            let symmetric = k.symmetry(1e-12).is_ok();
-            let x0 = state("--x0", x0, n, || default_state(n))?;
-            let v0 = state("--v0", v0, n, || vec![0.0; n])?;
-            let sys = SecondOrder::assemble(
-                "linear",
-                Mass::Identity(n),
-                k,
-                has_d.then_some(d),
-                if has_d {
-                    DampingSpec::Matrix
-                } else {
-                    DampingSpec::None
-                },
-                x0,
-                v0,
-                symmetric && positive_semidefinite(&j, n),
-            )?;
-            return Ok(super::AnyEquation::System(Arc::new(sys)));
-        }
-    }
-    if v0.is_some() {
-        return Err(invalid(
-            "--v0",
-            "given",
-            "a first-order system y' = J y has no velocity; give its state with --x0",
-        ));
-    }
-    Ok(super::AnyEquation::Linear(Arc::new(FirstOrder::new(
-        j, x0,
-    )?)))
-}
-
-/// Whether `-A` (from `J = [[0, I], [A, B]]`) is positive semi-definite, so that the block form
-/// has undamped modes; read from the symmetric eigenvalues.
-fn positive_semidefinite(j: &Matrix, n: usize) -> bool {
-    let k = DMatrix::from_fn(n, n, |r, c| -j.get(n + r, c));
-    let scale = k.amax().max(f64::MIN_POSITIVE);
-    nalgebra::SymmetricEigen::try_new(k, f64::EPSILON, 100 * n + 1000)
-        .is_some_and(|e| e.eigenvalues.iter().all(|l| *l >= -1e-10 * scale))
 }

@@ -13,13 +13,10 @@ use crate::analysis::figures::{AmplificationCurve, AmplificationFigure};
 type Area<DB> = DrawingArea<DB, Shift>;
 
 fn scaled_label(eq: &crate::equations::EquationSummary) -> String {
-    match eq.name {
-        "spring" | "oscillator" | "system" => "dt·√K".into(),
-        "damping" => "dt·D".into(),
-        "scalar" => "dt·|λ|".into(),
-        "drag" => "dt·c·v0".into(),
-        _ => "dt·rate".into(),
-    }
+    crate::equations::lookup(eq.name)
+        .map(|d| d.scaled_label)
+        .unwrap_or("dt·rate")
+        .into()
 }
 
 type Pick = fn(&AmplificationCurve, usize) -> Option<f64>;
