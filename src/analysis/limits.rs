@@ -446,7 +446,10 @@ impl FormKey {
 /// One method on one equation: maps of its modes and simulations at any step.
 pub struct Analyzer<'a> {
     pub method: &'a Method,
-    pub eq: &'a AnyEquation,
+    /// The equation whose one-step map and trajectories decide the limits: a time-dependent
+    /// equation's homogeneous part ([`AnyEquation::homogeneous`]: the force does not enter
+    /// the map, and a forced trajectory's size is not the map's growth), else the equation.
+    pub eq: std::borrow::Cow<'a, AnyEquation>,
     /// The rate that scales the equation's dt (its stiffest mode's).
     pub rate: f64,
     pub spectral: Spectral,
@@ -463,6 +466,12 @@ pub struct Analyzer<'a> {
 
 impl<'a> Analyzer<'a> {
     pub fn new(method: &'a Method, eq: &'a AnyEquation) -> Self {
+        // Scaled steps stay the equation's own (its rate), whatever part decides them.
+        let rate = eq.rate().unwrap_or(1.0);
+        let eq = match eq.homogeneous() {
+            Some(h) => std::borrow::Cow::Owned(h),
+            None => std::borrow::Cow::Borrowed(eq),
+        };
         let spectral = eq.spectral();
         let (modes, modal_exact, coupled) = match &spectral {
             Spectral::Modes(m) => (m.clone(), true, None),
@@ -478,14 +487,14 @@ impl<'a> Analyzer<'a> {
         };
         let n = eq.dof();
         let free_blocks = if n > 1 && n <= FULL_MAP_MAX && eq.is_linear() {
-            full::free_blocks(eq)
+            full::free_blocks(&eq)
         } else {
             0
         };
         Analyzer {
             method,
             eq,
-            rate: eq.rate().unwrap_or(1.0),
+            rate,
             spectral,
             modes,
             modal_exact,
@@ -530,7 +539,7 @@ impl<'a> Analyzer<'a> {
             |dt| {
                 full::holds(
                     self.method,
-                    self.eq,
+                    &self.eq,
                     dt,
                     p == Property::Monotonicity,
                     self.free_blocks,
@@ -661,7 +670,7 @@ impl<'a> Analyzer<'a> {
         if !sample {
             plan.samples = 64;
         }
-        run(self.method, self.eq, &plan)
+        run(self.method, &self.eq, &plan)
     }
 
     fn stable_simulated(&self, s: f64) -> Result<bool> {
@@ -971,7 +980,7 @@ impl<'a> Analyzer<'a> {
         }
         if self.has_full_map() {
             probed = true;
-            if !full::holds(self.method, self.eq, dt, false, self.free_blocks)? {
+            if !full::holds(self.method, &self.eq, dt, false, self.free_blocks)? {
                 return Ok(Some(false));
             }
         }
@@ -1064,7 +1073,7 @@ impl<'a> Analyzer<'a> {
             return Ok(None);
         }
         let dt = s / self.rate;
-        let Some(map) = full::full_map_with(self.method, self.eq, dt, self.free_blocks)? else {
+        let Some(map) = full::full_map_with(self.method, &self.eq, dt, self.free_blocks)? else {
             return Ok(None);
         };
         let (g, at) = full::transient_growth(&map.matrix, 10_000);

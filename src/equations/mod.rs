@@ -17,9 +17,11 @@
 mod catalogue;
 mod constant;
 mod drag;
+mod forced;
 pub mod matrix;
 mod mode;
 mod oscillator;
+mod prothero_robinson;
 mod scalar;
 pub mod system;
 pub mod systems;
@@ -30,8 +32,10 @@ pub use catalogue::{
 };
 pub use constant::{CONSTANT, Constant};
 pub use drag::Drag;
+pub use forced::Forced;
 pub use mode::{Mode, ModeKind, Spectral};
 pub use oscillator::{DAMPING, OSCILLATOR, Oscillator, OscillatorKind, Regime, SPRING};
+pub use prothero_robinson::ProtheroRobinson;
 pub use scalar::{Complex, ComplexScalar, Scalar, parse_complex};
 pub use system::{FirstOrder, SecondOrder};
 
@@ -58,6 +62,8 @@ pub static EQUATIONS: &[&Description] = &[
     &drag::DRAG,
     &systems::LINEAR,
     &systems::SYSTEM,
+    &forced::FORCED,
+    &prothero_robinson::PROTHERO_ROBINSON,
 ];
 
 /// The equation `-e` takes when none is named.
@@ -161,6 +167,12 @@ pub trait Equation: Sync + Send {
     }
     /// What every report says about the equation.
     fn summary(&self) -> EquationSummary;
+    /// A time-dependent equation's homogeneous part (its force left out), whose one-step map
+    /// and trajectories decide stability, monotonicity and damping; None for an equation that
+    /// is its own.
+    fn homogeneous(&self) -> Option<AnyEquation> {
+        None
+    }
 }
 
 /// What every report says about the equation it analysed.
@@ -191,6 +203,8 @@ pub enum AnyEquation {
     /// `spring`, `damping` and `oscillator` are one family with different defaults.
     Oscillator(Oscillator),
     Drag(Drag),
+    Forced(Forced),
+    ProtheroRobinson(ProtheroRobinson),
     /// `M a = -K x - D v` (`-e system`, or `-e linear` with a Jacobian in block form).
     System(Arc<SecondOrder>),
     /// `y' = J y` (`-e linear`).
@@ -209,6 +223,8 @@ macro_rules! with_equation {
             $crate::equations::AnyEquation::Constant($e) => $body,
             $crate::equations::AnyEquation::Oscillator($e) => $body,
             $crate::equations::AnyEquation::Drag($e) => $body,
+            $crate::equations::AnyEquation::Forced($e) => $body,
+            $crate::equations::AnyEquation::ProtheroRobinson($e) => $body,
             $crate::equations::AnyEquation::System(arc) => {
                 let $e: &$crate::equations::SecondOrder = arc;
                 $body
@@ -257,6 +273,10 @@ impl AnyEquation {
     }
     pub fn has_exact(&self) -> bool {
         with_equation!(self, e => e.has_exact())
+    }
+    /// See [`Equation::homogeneous`].
+    pub fn homogeneous(&self) -> Option<AnyEquation> {
+        with_equation!(self, e => e.homogeneous())
     }
     /// `Err` for an analysis that compares with the exact solution when there is none.
     pub fn require_exact(&self, what: &str) -> crate::Result<()> {

@@ -28,6 +28,7 @@ mod plot;
 mod properties;
 mod systems;
 mod table;
+mod time_dependent;
 
 /// A global allocator that counts allocations per thread, so that a test measures only its
 /// own thread whatever the other tests (run in parallel by libtest) allocate.
