@@ -468,10 +468,9 @@ impl<'a> Analyzer<'a> {
     pub fn new(method: &'a Method, eq: &'a AnyEquation) -> Self {
         // Scaled steps stay the equation's own (its rate), whatever part decides them.
         let rate = eq.rate().unwrap_or(1.0);
-        let eq = match eq.homogeneous() {
-            Some(h) => std::borrow::Cow::Owned(h),
-            None => std::borrow::Cow::Borrowed(eq),
-        };
+        let eq = eq
+            .homogeneous()
+            .map_or(std::borrow::Cow::Borrowed(eq), std::borrow::Cow::Owned);
         let spectral = eq.spectral();
         let (modes, modal_exact, coupled) = match &spectral {
             Spectral::Modes(m) => (m.clone(), true, None),

@@ -120,6 +120,25 @@ impl Report for EquationCatalogue {
             "parameters (defaults)",
             "rate for scaled dt",
         ]);
+        // The names are the registry's (`prothero-robinson` has 17 characters): where even the
+        // narrowest wrapping of the other columns does not fit, the order column gives way.
+        let longest = |f: fn(&EquationInfo) -> &str| {
+            self.equations
+                .iter()
+                .flat_map(|e| f(e).split(' ').map(str::len).collect::<Vec<_>>())
+                .max()
+                .unwrap_or(0)
+        };
+        let narrowest = longest(|e| e.name)
+            + longest(|e| e.formula).max(12)
+            + t.headers.iter().skip(2).map(|h| h.len()).sum::<usize>()
+            + 2 * 4;
+        if super::ui::stdout_style()
+            .width
+            .is_some_and(|w| w < narrowest)
+        {
+            t = t.drop_first(&["order"]);
+        }
         for e in &self.equations {
             t.rows.push(vec![
                 e.name.into(),
