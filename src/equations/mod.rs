@@ -17,17 +17,25 @@
 mod catalogue;
 mod constant;
 mod drag;
+mod forced;
 pub mod matrix;
 mod mode;
 mod oscillator;
+mod prothero_robinson;
 mod scalar;
 pub mod system;
+pub mod systems;
 
-pub use catalogue::{EquationInfo, NAMES, ParamInfo, Params, catalogue};
-pub use constant::Constant;
+pub use catalogue::{
+    Check, Default, Description, EquationInfo, Flag, Kind, Param, ParamInfo, Params, RegionPlane,
+    Value, Values, catalogue, flag, flags, lookup, names,
+};
+pub use constant::{CONSTANT, Constant};
 pub use drag::Drag;
+pub use forced::Forced;
 pub use mode::{Mode, ModeKind, Spectral};
-pub use oscillator::{Oscillator, OscillatorKind, Regime};
+pub use oscillator::{DAMPING, OSCILLATOR, Oscillator, OscillatorKind, Regime, SPRING};
+pub use prothero_robinson::ProtheroRobinson;
 pub use scalar::{Complex, ComplexScalar, Scalar, parse_complex};
 pub use system::{FirstOrder, SecondOrder};
 
@@ -40,6 +48,26 @@ use crate::dim::Dim;
 use crate::error::StepError;
 use crate::linalg::StageFactor;
 use crate::real::Real;
+
+/// The registry: every equation teq knows, in the order `-e` lists them and `teq equations`
+/// shows them. Adding an equation is its file (a type implementing [`Equation`] and a
+/// [`Description`]), its `mod` line above, its variant in [`AnyEquation`] and
+/// [`with_equation!`], and its line here; see CONTRIBUTING.md.
+pub static EQUATIONS: &[&Description] = &[
+    &scalar::SCALAR,
+    &constant::CONSTANT,
+    &oscillator::SPRING,
+    &oscillator::DAMPING,
+    &oscillator::OSCILLATOR,
+    &drag::DRAG,
+    &systems::LINEAR,
+    &systems::SYSTEM,
+    &forced::FORCED,
+    &prothero_robinson::PROTHERO_ROBINSON,
+];
+
+/// The equation `-e` takes when none is named.
+pub const DEFAULT_EQUATION: &str = "spring";
 
 /// Rates (|lambda|, sqrt K, D, K / D, c |v0|) are kept within `1 / RATE_RANGE ..= RATE_RANGE`:
 /// the one-step maps square them and multiply them by steps of up to 1e6 / rate, and beyond
@@ -139,6 +167,12 @@ pub trait Equation: Sync + Send {
     }
     /// What every report says about the equation.
     fn summary(&self) -> EquationSummary;
+    /// A time-dependent equation's homogeneous part (its force left out), whose one-step map
+    /// and trajectories decide stability, monotonicity and damping; None for an equation that
+    /// is its own.
+    fn homogeneous(&self) -> Option<AnyEquation> {
+        None
+    }
 }
 
 /// What every report says about the equation it analysed.
@@ -169,6 +203,8 @@ pub enum AnyEquation {
     /// `spring`, `damping` and `oscillator` are one family with different defaults.
     Oscillator(Oscillator),
     Drag(Drag),
+    Forced(Forced),
+    ProtheroRobinson(ProtheroRobinson),
     /// `M a = -K x - D v` (`-e system`, or `-e linear` with a Jacobian in block form).
     System(Arc<SecondOrder>),
     /// `y' = J y` (`-e linear`).
@@ -187,6 +223,8 @@ macro_rules! with_equation {
             $crate::equations::AnyEquation::Constant($e) => $body,
             $crate::equations::AnyEquation::Oscillator($e) => $body,
             $crate::equations::AnyEquation::Drag($e) => $body,
+            $crate::equations::AnyEquation::Forced($e) => $body,
+            $crate::equations::AnyEquation::ProtheroRobinson($e) => $body,
             $crate::equations::AnyEquation::System(arc) => {
                 let $e: &$crate::equations::SecondOrder = arc;
                 $body
@@ -235,6 +273,10 @@ impl AnyEquation {
     }
     pub fn has_exact(&self) -> bool {
         with_equation!(self, e => e.has_exact())
+    }
+    /// See [`Equation::homogeneous`].
+    pub fn homogeneous(&self) -> Option<AnyEquation> {
+        with_equation!(self, e => e.homogeneous())
     }
     /// `Err` for an analysis that compares with the exact solution when there is none.
     pub fn require_exact(&self, what: &str) -> crate::Result<()> {
