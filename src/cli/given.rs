@@ -11,6 +11,9 @@ use crate::Error;
 pub struct Given {
     args: Vec<String>,
     shorts: Vec<(String, char)>,
+    /// Long flags that take no value (`--velocity`, `--no-timings`): the word after one is
+    /// the next argument, not its value.
+    switches: Vec<String>,
 }
 
 impl Given {
@@ -20,25 +23,39 @@ impl Given {
     }
 
     pub fn new(args: Vec<String>) -> Given {
-        fn collect(cmd: &clap::Command, out: &mut Vec<(String, char)>) {
+        fn collect(cmd: &clap::Command, out: &mut Vec<(String, char)>, sw: &mut Vec<String>) {
             for a in cmd.get_arguments() {
                 if let (Some(l), Some(s)) = (a.get_long(), a.get_short())
                     && !out.iter().any(|(x, _)| x == l)
                 {
                     out.push((l.to_string(), s));
                 }
+                if let Some(l) = a.get_long()
+                    && !a.get_action().takes_values()
+                    && !sw.iter().any(|x| x == l)
+                {
+                    sw.push(l.to_string());
+                }
             }
             for c in cmd.get_subcommands() {
-                collect(c, out);
+                collect(c, out, sw);
             }
         }
-        let mut shorts = Vec::new();
-        collect(&super::Cli::command_line(), &mut shorts);
-        Given { args, shorts }
+        let (mut shorts, mut switches) = (Vec::new(), Vec::new());
+        collect(&super::Cli::command_line(), &mut shorts, &mut switches);
+        Given {
+            args,
+            shorts,
+            switches,
+        }
     }
 
     /// The text typed for `--long` (`--long V`, `--long=V`, `-s V`, `-sV`): the last one.
+    /// A switch has no typed value.
     pub fn value(&self, long: &str) -> Option<String> {
+        if self.switches.iter().any(|x| x == long) {
+            return None;
+        }
         let short = self.shorts.iter().find(|(l, _)| l == long).map(|(_, s)| *s);
         let long_flag = format!("--{long}");
         let mut found = None;
@@ -165,6 +182,16 @@ mod tests {
         // A flag that is not on the command line is left alone.
         let e = g.restate(Error::invalid("--k", "NaN", "no").into());
         assert!(e.to_string().contains("'NaN'"), "{e}");
+    }
+
+    #[test]
+    fn a_switch_has_no_typed_value() {
+        // `--velocity` takes no value: the word after it is the next flag, which an error on
+        // --velocity quoted ("invalid value '-o' for --velocity").
+        let g = given(&["plot", "trajectory", "--velocity", "-o", "x.svg"]);
+        assert_eq!(g.value("velocity"), None);
+        let e = g.restate(Error::invalid("--velocity", "true", "first order").into());
+        assert!(e.to_string().contains("'true'"), "{e}");
     }
 
     #[test]
