@@ -17,7 +17,7 @@
 //! evaluation).
 
 use super::implicit::StageSolver;
-use super::{Counts, StepError, Stepper, write_xv};
+use super::{Counts, StepError, Stepper, start_with_acceleration};
 use crate::dim::Dim;
 use crate::equations::Equation;
 use crate::error::{Error, Result};
@@ -360,10 +360,7 @@ impl<E: Equation, T: Real> Stepper<E, T> for GeneralizedAlpha<E, T> {
         z: &mut Self::State,
         counts: &mut Counts,
     ) {
-        let z = z.as_mut();
-        write_xv(z, x0, v0);
-        eq.accel(t0, x0, v0, &mut z[2 * x0.len()..]);
-        counts.force_evals += 1;
+        start_with_acceleration(eq, t0, x0, v0, z.as_mut(), counts);
     }
 
     #[inline]

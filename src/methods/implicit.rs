@@ -16,7 +16,7 @@
 
 use std::marker::PhantomData;
 
-use super::{Counts, StepError, Stepper, Tableau, axpy, write_xv};
+use super::{Counts, StepError, Stepper, Tableau, axpy, start_with_acceleration};
 use crate::dim::Dim;
 use crate::equations::Equation;
 use crate::linalg::StageFactor;
@@ -453,10 +453,7 @@ impl<E: Equation, T: Real> Stepper<E, T> for Newmark<E, T> {
         z: &mut Self::State,
         counts: &mut Counts,
     ) {
-        let z = z.as_mut();
-        write_xv(z, x0, v0);
-        eq.accel(t0, x0, v0, &mut z[2 * x0.len()..]);
-        counts.force_evals += 1;
+        start_with_acceleration(eq, t0, x0, v0, z.as_mut(), counts);
     }
 
     #[inline]

@@ -115,6 +115,21 @@ pub(crate) fn write_xv<T: Copy>(z: &mut [T], x: &[T], v: &[T]) {
     z[nx..nx + v.len()].copy_from_slice(v);
 }
 
+/// The start of a scheme that carries the acceleration in `z = [x; v; a]`: `x0`, `v0` and
+/// `a0 = a(t0, x0, v0)`, counted as one force evaluation.
+pub(crate) fn start_with_acceleration<E: Equation, T: Real>(
+    eq: &E,
+    t0: f64,
+    x0: &[T],
+    v0: &[T],
+    z: &mut [T],
+    counts: &mut Counts,
+) {
+    write_xv(z, x0, v0);
+    eq.accel(t0, x0, v0, &mut z[2 * x0.len()..]);
+    counts.force_evals += 1;
+}
+
 /// Read (x, v) from the head of an internal state laid out as `[x; v; ...]`.
 #[inline(always)]
 pub(crate) fn read_xv<T: Copy>(z: &[T], x: &mut [T], v: &mut [T]) {
