@@ -50,6 +50,10 @@ trap 'exit 130' INT TERM
 # Orders: the error falls as dt^p.
 "$teq" plot convergence -m forward-euler,midpoint,rk3,rk4,symplectic-euler,staggered-euler,trapezoidal -e spring \
   --title "convergence on the spring a = -x, T = 10" -o "$out/convergence-spring.png"
+# Order reduction (docs/order.md): under stiffness a stiffly accurate method falls from its
+# classical order to its stage order on Prothero-Robinson.
+"$teq" plot order-reduction -m "backward-euler,implicit-midpoint,trapezoidal,tableau:docs/examples/sdirk2.toml,tableau:docs/examples/radau-iia3.toml,rk4" \
+  -e prothero-robinson --vary lambda=-1:-1e8 -o "$out/order-reduction.png"
 # The standard picture of structural dynamics.
 "$teq" plot amplification -m rk3,rk4,backward-euler,trapezoidal,symplectic-euler,newmark,implicit-compromise -e spring \
   --title "amplification on the spring: spectral radius, damping ratio, period error" -o "$out/amplification-spring.png"

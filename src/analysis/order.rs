@@ -94,6 +94,13 @@ pub struct OrderResult {
     pub method: String,
     /// The catalogue's claimed order (for this kind of force), for comparison.
     pub claimed: Option<u32>,
+    /// The varied parameter's value on this row (`teq order --vary`); absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub parameter: Option<Varied>,
+    /// The method's stage order, where it has one (Runge-Kutta methods): under stiffness the
+    /// order can fall to it (order reduction).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stage_order: Option<u32>,
     pub x: OrderFit,
     /// Null for a first-order equation, whose state is reported as x.
     pub v: Option<OrderFit>,
@@ -109,7 +116,42 @@ pub struct OrderReport {
     pub equation: EquationSummary,
     #[serde(serialize_with = "num::f64")]
     pub t_end: f64,
+    /// The parameter varied over the rows (`teq order --vary`), with its values; absent
+    /// otherwise. `equation` is then the equation at the first value.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub vary: Option<VaryInfo>,
     pub results: Vec<OrderResult>,
+}
+
+/// A row's value of the varied parameter.
+#[derive(Clone, Debug, Serialize)]
+pub struct Varied {
+    pub name: String,
+    #[serde(serialize_with = "num::f64")]
+    pub value: f64,
+}
+
+/// The parameter an order study varies, and its values.
+#[derive(Clone, Debug, Serialize)]
+pub struct VaryInfo {
+    pub name: String,
+    pub values: Vec<num::Num>,
+}
+
+/// `count` values from `a` to `b` spaced evenly in `ln |v|` (both ends exact), for a range that
+/// does not cross or touch zero: order reduction is a function of the stiffness `|lambda| h`,
+/// which such a grid steps by equal factors.
+pub fn log_values(a: f64, b: f64, count: usize) -> Vec<f64> {
+    // In decades, so that a range of whole decades gives exact powers of ten.
+    let (la, lb) = (a.abs().log10(), b.abs().log10());
+    let sign = a.signum();
+    (0..count)
+        .map(|i| match i {
+            0 => a,
+            i if i + 1 == count => b,
+            i => sign * 10f64.powf(la + (lb - la) * i as f64 / (count - 1) as f64),
+        })
+        .collect()
 }
 
 /// Step counts N (descending dt) with `T / N` in `[dt_min, dt_max]`, log spaced; `Err` when no
@@ -190,6 +232,56 @@ pub fn order(
         command: Vec::new(), // cli records the command line that asked for the report
         equation: eq.summary(),
         t_end,
+        vary: None,
+        results,
+    })
+}
+
+/// The order study repeated over the values of one equation parameter (`name`, the equations
+/// `eqs` built at `values`), with the same end time and step counts for every value, so that
+/// the stiffness grows along the rows. One row per method and value, the methods in order and
+/// each method's values in order; in parallel across all rows.
+pub fn order_varied(
+    methods: &[Method],
+    name: &str,
+    values: &[f64],
+    eqs: &[AnyEquation],
+    t_end: f64,
+    counts: &[u64],
+) -> Result<OrderReport> {
+    let first = eqs.first().ok_or_else(|| {
+        crate::Error::invalid("--vary", name, "at least one value of the parameter")
+    })?;
+    for eq in eqs {
+        for m in methods {
+            m.applies_to(eq)?;
+        }
+        eq.require_exact("an order study")?;
+    }
+    let rows: Vec<(&Method, usize)> = methods
+        .iter()
+        .flat_map(|m| (0..eqs.len()).map(move |k| (m, k)))
+        .collect();
+    let results = rows
+        .par_iter()
+        .map(|&(m, k)| {
+            let mut r = order_one(m, &eqs[k], t_end, counts)?;
+            r.parameter = Some(Varied {
+                name: name.to_string(),
+                value: values[k],
+            });
+            Ok(r)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(OrderReport {
+        teq: crate::VERSION,
+        command: Vec::new(),
+        equation: first.summary(),
+        t_end,
+        vary: Some(VaryInfo {
+            name: name.to_string(),
+            values: values.iter().map(|&v| num::Num(v)).collect(),
+        }),
         results,
     })
 }
@@ -234,6 +326,8 @@ pub fn order_one(m: &Method, eq: &AnyEquation, t_end: f64, counts: &[u64]) -> Re
     Ok(OrderResult {
         method: m.name.clone(),
         claimed: if eq.damped() { m.order_damped } else { m.order },
+        parameter: None,
+        stage_order: None,
         x,
         v,
         points: runs

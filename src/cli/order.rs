@@ -4,11 +4,13 @@ use std::process::ExitCode;
 
 use clap::Args;
 
-use super::{BudgetArgs, EquationArgs, MethodArgs, OutputArgs};
+use super::{ArgValue, BudgetArgs, EquationArgs, MethodArgs, OutputArgs};
 use crate::Error;
-use crate::analysis::order::{order, step_counts};
+use crate::analysis::order::{log_values, order, order_varied, step_counts};
 use crate::analysis::parse_range;
 use crate::analysis::table::summary;
+use crate::equations::{self, AnyEquation, Kind};
+use crate::methods::Method;
 
 #[derive(Debug, Args)]
 pub struct OrderArgs {
@@ -25,6 +27,12 @@ pub struct OrderArgs {
     /// Number of step sizes.
     #[arg(long, default_value_t = 14)]
     pub points: usize,
+    /// Repeat the study over N values of one equation parameter, log spaced from A to B (a
+    /// range that does not cross zero; N from 2 to 100, default 9), e.g. `lambda=-1:-1e8`:
+    /// one row per method and value, with the end time and the steps of the first value for
+    /// every row, so that the stiffness grows along them.
+    #[arg(long, value_name = "NAME=A:B[:N]", allow_hyphen_values = true)]
+    pub vary: Option<String>,
     #[command(flatten)]
     pub budget: BudgetArgs,
     #[command(flatten)]
@@ -60,10 +68,162 @@ pub fn report(a: &OrderArgs) -> anyhow::Result<crate::analysis::order::OrderRepo
         .into());
     }
     let counts = step_counts(t_end, min, max, a.points)?;
-    super::sweep::check_budget("this order study", &a.budget, &methods, &equation, &counts)?;
-    let mut report = order(&methods, &equation, t_end, &counts)?;
+    let mut report = match &a.vary {
+        None => {
+            super::sweep::check_budget(
+                "this order study",
+                &a.budget,
+                &methods,
+                &equation,
+                &counts,
+            )?;
+            order(&methods, &equation, t_end, &counts)?
+        }
+        Some(spec) => {
+            let vary = Vary::resolve(spec, &a.equation)?;
+            vary.check_budget("this order study", &a.budget, &methods, &counts)?;
+            order_varied(
+                &methods,
+                vary.name,
+                &vary.values,
+                &vary.equations,
+                t_end,
+                &counts,
+            )?
+        }
+    };
     report.command = super::command_line();
     Ok(report)
+}
+
+/// Most values of `--vary`.
+pub const VARY_MAX: usize = 100;
+/// Values of `--vary` when N is not given.
+pub const VARY_DEFAULT: usize = 9;
+
+/// `--vary NAME=A:B[:N]`: an equation parameter and the equations at its values.
+pub struct Vary {
+    pub name: &'static str,
+    pub values: Vec<f64>,
+    pub equations: Vec<AnyEquation>,
+}
+
+impl Vary {
+    /// Parse and check `spec` against the equation `-e` names: NAME must be one of its real
+    /// or complex parameters (a complex one takes real values) and not also given by its flag;
+    /// A and B finite, nonzero, of one sign and apart. The first equation (at A) is built by
+    /// the caller's `-e` as any other; each value is checked as its flag would be.
+    pub fn resolve(spec: &str, eq: &EquationArgs) -> crate::Result<Vary> {
+        let form = "NAME=A:B[:N], e.g. lambda=-1:-1e8";
+        let (name, range) = spec
+            .split_once('=')
+            .ok_or_else(|| Error::invalid("--vary", spec, form))?;
+        let name = name.trim();
+        let d = equations::lookup(&eq.equation)
+            .ok_or_else(|| Error::invalid("-e", &eq.equation, "a known equation"))?;
+        let numeric: Vec<&str> = d
+            .params
+            .iter()
+            .filter(|p| matches!(p.flag.kind, Kind::Real | Kind::Complex))
+            .map(|p| p.flag.name)
+            .collect();
+        let flag = d
+            .params
+            .iter()
+            .map(|p| p.flag)
+            .find(|f| f.name == name && numeric.contains(&f.name))
+            .ok_or_else(|| {
+                Error::invalid(
+                    "--vary",
+                    name,
+                    format!(
+                        "a numeric parameter of equation '{}': {}",
+                        d.name,
+                        numeric.join(", ")
+                    ),
+                )
+            })?;
+        if eq.get(flag.name).is_some() {
+            return Err(Error::invalid(
+                "--vary",
+                spec,
+                format!("a parameter not also given as {}", flag.long()),
+            ));
+        }
+        let parts: Vec<&str> = range.split(':').collect();
+        let bad = || Error::invalid("--vary", spec, form);
+        let num = |p: &str| p.trim().parse::<f64>().map_err(|_| bad());
+        let (a, b, n) = match parts.as_slice() {
+            [a, b] => (num(a)?, num(b)?, VARY_DEFAULT),
+            [a, b, n] => (
+                num(a)?,
+                num(b)?,
+                n.trim().parse::<usize>().map_err(|_| bad())?,
+            ),
+            _ => return Err(bad()),
+        };
+        if !(a.is_finite() && b.is_finite()) || a == 0.0 || b == 0.0 || a.signum() != b.signum() {
+            return Err(Error::invalid(
+                "--vary",
+                spec,
+                "finite A and B of one sign, a range that does not cross or touch zero (the \
+                 values are log spaced)",
+            ));
+        }
+        if a == b || !(2..=VARY_MAX).contains(&n) {
+            return Err(Error::invalid(
+                "--vary",
+                spec,
+                format!("A != B and from 2 to {VARY_MAX} values N"),
+            ));
+        }
+        let values = log_values(a, b, n);
+        let equations = values
+            .iter()
+            .map(|&v| {
+                let mut given = eq.clone();
+                let value = match flag.kind {
+                    Kind::Complex => ArgValue::Complex(crate::equations::Complex::new(v, 0.0)),
+                    _ => ArgValue::Real(v),
+                };
+                given.set(flag, Some(value));
+                given.resolve()
+            })
+            .collect::<crate::Result<Vec<_>>>()?;
+        Ok(Vary {
+            name: flag.name,
+            values,
+            equations,
+        })
+    }
+
+    /// Refuse the study above the budget: every equation's runs summed.
+    pub fn check_budget(
+        &self,
+        what: &str,
+        budget: &BudgetArgs,
+        methods: &[Method],
+        counts: &[u64],
+    ) -> crate::Result<()> {
+        let b = budget.resolve()?;
+        let (mut work, mut runs) = (0.0, 0usize);
+        for eq in &self.equations {
+            b.check_runs(
+                what,
+                eq,
+                methods
+                    .iter()
+                    .flat_map(|m| counts.iter().map(move |&n| (m, n))),
+            )?;
+            for m in methods {
+                for &n in counts {
+                    work += crate::analysis::budget::run_work(m, eq, n);
+                    runs += 1;
+                }
+            }
+        }
+        b.check(what, work, runs)
+    }
 }
 
 #[derive(Debug, Args)]

@@ -13,7 +13,7 @@ use super::{EquationArgs, MethodArgs, TimeArgs};
 use crate::Error;
 use crate::analysis::budget::Budget;
 use crate::analysis::figures::{Plane, amplification, region_extent, regions, trajectories};
-use crate::analysis::order::{order, step_counts};
+use crate::analysis::order::{order, order_varied, step_counts};
 use crate::analysis::work::{CostMeasure, ErrorMeasure, WorkOptions, work};
 use crate::analysis::{Grid, Spacing, parse_range};
 use crate::equations::AnyEquation;
@@ -29,6 +29,9 @@ pub enum Kind {
     Trajectory,
     /// Error against dt on log-log axes, with slope triangles and fitted orders.
     Convergence,
+    /// Measured order of x against a parameter varied by --vary (as `teq order --vary`), one
+    /// curve per method, its classical and stage orders marked.
+    OrderReduction,
     /// Spectral radius, damping ratio and period error against the scaled step.
     Amplification,
     /// Stability regions: the (dt sqrt(K), dt D) plane, or the complex plane with -e scalar.
@@ -43,6 +46,7 @@ impl Kind {
         match self {
             Kind::Trajectory => "trajectory",
             Kind::Convergence => "convergence",
+            Kind::OrderReduction => "order-reduction",
             Kind::Amplification => "amplification",
             Kind::Region => "region",
             Kind::Work => "work",
@@ -118,6 +122,9 @@ pub struct PlotArgs {
     /// Width in pixels (100 to 10000); text and lines scale with the figure.
     #[arg(long, default_value_t = 1600)]
     pub width: u32,
+    /// order-reduction: the parameter varied, NAME=A:B[:N] as `teq order --vary` (required).
+    #[arg(long, value_name = "NAME=A:B[:N]", allow_hyphen_values = true)]
+    pub vary: Option<String>,
     /// Height in pixels (100 to 10000).
     #[arg(long, default_value_t = 1000)]
     pub height: u32,
@@ -291,22 +298,29 @@ fn refuse_ignored(a: &PlotArgs) -> crate::Result<()> {
     ];
     let points = ("--points", a.points.map(|p| p.to_string()));
     let dt = ("--dt", a.dt.clone());
+    let vary = ("--vary", a.vary.clone());
     let kind = a.kind.name();
     let (refused, why): (Vec<(&str, Option<String>)>, String) = match a.kind {
         Kind::Trajectory => (
-            [vec![points, window], work_only].concat(),
+            [vec![points, window, vary], work_only].concat(),
             "a trajectory takes --dt (one step), --t-end or --periods, --velocity and the \
              equation's parameters"
                 .into(),
         ),
         Kind::Convergence => (
-            [vec![velocity, window], work_only].concat(),
+            [vec![velocity, window, vary], work_only].concat(),
             "a convergence figure takes --dt MIN:MAX, --points, --t-end or --periods and the \
              equation's parameters"
                 .into(),
         ),
+        Kind::OrderReduction => (
+            [vec![velocity, window], work_only].concat(),
+            "an order-reduction figure takes --vary NAME=A:B[:N], --dt MIN:MAX, --points, \
+             --t-end or --periods and the equation's other parameters"
+                .into(),
+        ),
         Kind::Amplification => (
-            [vec![velocity, window], time, work_only]
+            [vec![velocity, window, vary.clone()], time, work_only]
                 .concat()
                 .into_iter()
                 .chain(states)
@@ -316,13 +330,13 @@ fn refuse_ignored(a: &PlotArgs) -> crate::Result<()> {
                 .into(),
         ),
         Kind::Region => (
-            [vec![dt, velocity], time, params, work_only].concat(),
+            [vec![dt, velocity, vary.clone()], time, params, work_only].concat(),
             "a region map covers every step and every coefficient of its plane: it takes \
              --points and --window"
                 .into(),
         ),
         Kind::Work => (
-            vec![velocity, window],
+            vec![velocity, window, vary],
             "a work-precision figure takes --dt MIN:MAX, --points, --t-end or --periods, \
              --cost, --error, --no-timings and the equation's parameters"
                 .into(),
@@ -394,6 +408,7 @@ pub fn run(a: PlotArgs) -> anyhow::Result<ExitCode> {
     match a.kind {
         Kind::Trajectory => trajectory_figure(&a, &plan, draw)?,
         Kind::Convergence => convergence_figure(&a, &plan, draw)?,
+        Kind::OrderReduction => order_reduction_figure(&a, &plan, draw)?,
         Kind::Amplification => amplification_figure(&a, &plan, draw)?,
         Kind::Region => region_figure(&a, &plan, plane.expect("set for regions"), draw)?,
         Kind::Work => work_figure(&a, &plan, draw)?,
@@ -471,6 +486,56 @@ fn convergence_figure(
     }
     let report = order(&p.methods, equation, t_end, &counts)?;
     draw(&Figure::Convergence(&report))
+}
+
+/// `teq plot order-reduction`: the convergence study of each value of `--vary`, on the
+/// steps of the first value, checked against the step budget summed over the values.
+fn order_reduction_figure(
+    a: &PlotArgs,
+    p: &Plan,
+    draw: impl FnOnce(&Figure) -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
+    let Some(spec) = &a.vary else {
+        return Err(Error::invalid(
+            "--vary",
+            "(none)",
+            "'teq plot order-reduction' needs the parameter to vary, NAME=A:B[:N], e.g. \
+             --vary lambda=-1:-1e8",
+        )
+        .into());
+    };
+    let vary = super::order::Vary::resolve(spec, &a.equation)?;
+    let first = vary.equations.first().unwrap_or(&p.equation);
+    let t_end = a.time.resolve(first)?;
+    let (min, max, points) =
+        step_sizes(a, first, "an order-reduction figure's step range", 0.3, 14)?;
+    let counts = step_counts(t_end, min, max, points)?;
+    let steps: f64 = counts.iter().map(|&n| n as f64).sum();
+    let work = steps * (p.n_methods * p.dof) as f64 * vary.values.len() as f64;
+    if work > STEP_BUDGET as f64 {
+        return Err(over_budget(
+            "--dt",
+            format!("{}:{}", crate::num::Num(min), crate::num::Num(max)),
+            format!(
+                "{steps:.3e} steps over the step sizes x {} methods x {} degrees of freedom x \
+                 {} values = {work:.3e}, over the budget of {STEP_BUDGET:.0e}; raise MIN, \
+                 lower --t-end/--periods, --points or N",
+                p.n_methods,
+                p.dof,
+                vary.values.len()
+            ),
+        )
+        .into());
+    }
+    let report = order_varied(
+        &p.methods,
+        vary.name,
+        &vary.values,
+        &vary.equations,
+        t_end,
+        &counts,
+    )?;
+    draw(&Figure::OrderReduction(&report))
 }
 
 /// `teq plot amplification`: a scaled range on an oscillating equation, within its point budget.

@@ -104,6 +104,11 @@ impl Report for SummaryTable {
 #[derive(Serialize)]
 pub struct OrderRow {
     method: String,
+    /// The varied parameter and its value (`teq order --vary`); absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    parameter: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none", serialize_with = "num::opt")]
+    value: Option<f64>,
     claimed: Option<u32>,
     #[serde(serialize_with = "num::opt")]
     order_x: Option<f64>,
@@ -142,6 +147,8 @@ impl Report for OrderReport {
             .iter()
             .map(|r| OrderRow {
                 method: r.method.clone(),
+                parameter: r.parameter.as_ref().map(|p| p.name.clone()),
+                value: r.parameter.as_ref().map(|p| p.value),
                 claimed: r.claimed,
                 order_x: r.x.order,
                 exact_x: r.x.exact,
@@ -156,19 +163,36 @@ impl Report for OrderReport {
     }
 
     fn table(&self) -> Table {
-        let mut t = Table::new(&["method", "claimed", "order of x", "order of v"]);
+        let vary = self.vary.as_ref().map(|v| v.name.as_str());
+        let mut head = vec!["method"];
+        head.extend(vary);
+        head.extend(["claimed", "order of x", "order of v"]);
+        let mut t = Table::new(&head);
         t.title.push(format!(
             "teq order: {}; T = {}",
             self.equation.description,
             human(self.t_end)
         ));
+        if let Some(v) = &self.vary {
+            t.title.push(format!(
+                "{} varied over {} values from {} to {} (the equation above is at the first); the same steps on every row",
+                v.name,
+                v.values.len(),
+                human(v.values.first().map_or(f64::NAN, |n| n.0)),
+                human(v.values.last().map_or(f64::NAN, |n| n.0)),
+            ));
+        }
         for r in &self.results {
-            t.rows.push(vec![
-                r.method.clone(),
+            let mut row = vec![r.method.clone()];
+            if vary.is_some() {
+                row.push(r.parameter.as_ref().map_or("-".into(), |p| human(p.value)));
+            }
+            row.extend([
                 r.claimed.map(|c| c.to_string()).unwrap_or("-".into()),
                 fit_text(&r.x),
                 r.v.as_ref().map(fit_text).unwrap_or("-".into()),
             ]);
+            t.rows.push(row);
         }
         t
     }

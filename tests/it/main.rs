@@ -24,6 +24,7 @@ mod interrupt;
 mod limits;
 mod method_params;
 mod modes;
+mod order_reduction;
 mod overflow_maps;
 mod plot;
 mod properties;

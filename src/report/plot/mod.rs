@@ -20,6 +20,7 @@
 mod amplification;
 mod axis;
 mod convergence;
+mod order_reduction;
 mod region;
 pub mod style;
 mod trajectory;
@@ -79,6 +80,8 @@ pub enum Figure<'a> {
         velocity: bool,
     },
     Convergence(&'a OrderReport),
+    /// Measured order against a varied equation parameter (`teq order --vary`).
+    OrderReduction(&'a OrderReport),
     Amplification(&'a AmplificationFigure),
     Region(&'a RegionFigure),
     /// A work-precision diagram with one panel per cost.
@@ -288,6 +291,20 @@ fn default_title(figure: &Figure) -> String {
             r.equation.description,
             crate::report::num::human(r.t_end)
         ),
+        Figure::OrderReduction(r) => {
+            let h = crate::report::num::human;
+            match &r.vary {
+                Some(v) => format!(
+                    "order reduction on {}: {} from {} to {}; T = {}",
+                    r.equation.name,
+                    v.name,
+                    h(v.values.first().map_or(f64::NAN, |n| n.0)),
+                    h(v.values.last().map_or(f64::NAN, |n| n.0)),
+                    h(r.t_end)
+                ),
+                None => format!("order reduction on {}", r.equation.name),
+            }
+        }
         Figure::Amplification(a) => format!("amplification: {}", a.equation.description),
         Figure::Work { data, .. } => format!(
             "work-precision: {}; T = {}",
@@ -317,6 +334,7 @@ fn draw<DB: DrawingBackend>(
             trajectory::draw(&body, ctx, data, *velocity, custom)
         }
         Figure::Convergence(r) => convergence::draw(&body, ctx, r, custom),
+        Figure::OrderReduction(r) => order_reduction::draw(&body, ctx, r, custom),
         Figure::Amplification(a) => amplification::draw(&body, ctx, a, custom),
         Figure::Region(r) => region::draw(&body, ctx, r),
         Figure::Work { data, panels } => work::draw(&body, ctx, data, panels, custom),
