@@ -300,9 +300,6 @@ pub fn advise(
             "a linear scene (advise reads the one-step maps of its modes)",
         ));
     }
-    for m in methods {
-        m.applies_to(eq)?;
-    }
     let frame = 1.0 / c.fps;
     let kdt = k_max_dt.unwrap_or(frame);
     let out = methods

@@ -219,9 +219,6 @@ pub fn order(
     t_end: f64,
     counts: &[u64],
 ) -> Result<OrderReport> {
-    for m in methods {
-        m.applies_to(eq)?;
-    }
     eq.require_exact("an order study")?;
     let results = methods
         .par_iter()
@@ -253,9 +250,6 @@ pub fn order_varied(
         crate::Error::invalid("--vary", name, "at least one value of the parameter")
     })?;
     for eq in eqs {
-        for m in methods {
-            m.applies_to(eq)?;
-        }
         eq.require_exact("an order study")?;
     }
     let rows: Vec<(&Method, usize)> = methods

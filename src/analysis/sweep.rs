@@ -257,9 +257,8 @@ pub fn sweep(
     timings: bool,
     mut emit: impl FnMut(SweepRow) -> Result<()>,
 ) -> Result<()> {
-    for m in methods {
-        m.applies_to(eq)?;
-    }
+    // The methods apply: the plan was resolved so (`Method::applies_to`), and a stepper built
+    // for an equation it does not apply to is refused all the same.
     eq.require_exact("a sweep")?;
     let total = methods.len() * grid.len();
     let job = |k: usize| -> Result<SweepRow> {

@@ -115,9 +115,6 @@ pub fn run(a: SweepArgs) -> anyhow::Result<ExitCode> {
     let dts = grid.values();
     let steps = step_counts(t_end, &dts)?;
     check_budget("this sweep", &a.budget, &methods, &equation, &steps)?;
-    for m in &methods {
-        m.applies_to(&equation)?;
-    }
     equation.require_exact("a sweep")?;
 
     let stream = SweepStream {

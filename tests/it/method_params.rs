@@ -128,3 +128,35 @@ fn a_scene_lists_parameterised_methods_as_the_command_line_does() {
     let from_flags = advise(&["--k", "1e6", "-m", "newmark(beta=0.3025,gamma=0.6),rk4"]);
     assert_eq!(from_scene["methods"], from_flags["methods"]);
 }
+
+/// "Does this method apply" is asked once, where a command's plan is resolved; the analyses
+/// trust the plan. A library caller that skips the plan still gets the typed error, from the
+/// stepper every analysis builds, never a result or a panic.
+#[test]
+fn analyses_refuse_a_method_that_does_not_apply_through_the_stepper() {
+    use teq::analysis::limits::{LimitOptions, limits};
+    use teq::analysis::order::order;
+    use teq::analysis::sweep::sweep;
+    use teq::equations::{AnyEquation, Params};
+    use teq::methods::{Method, MethodOptions};
+    let se = Method::from_name("symplectic-euler", &MethodOptions::default()).unwrap();
+    let scalar = AnyEquation::from_name("scalar", &Params::default()).unwrap();
+    assert!(se.applies_to(&scalar).is_err());
+    let not_applicable = |e: teq::Error| {
+        assert!(
+            matches!(e, teq::Error::NotApplicable { .. }),
+            "expected NotApplicable, got {e}"
+        )
+    };
+    let methods = [se];
+    not_applicable(limits(&methods, &scalar, &LimitOptions::default()).unwrap_err());
+    not_applicable(order(&methods, &scalar, 1.0, &[10, 20]).unwrap_err());
+    not_applicable(sweep(&methods, &scalar, &[0.1], 1.0, false, |_| Ok(())).unwrap_err());
+    // The plan refuses it by name, with the family that applies (exit 2).
+    let out = super::teq()
+        .args(["order", "-m", "symplectic-euler", "-e", "scalar"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("Runge-Kutta family"));
+}

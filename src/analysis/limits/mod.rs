@@ -389,10 +389,9 @@ fn forward_euler_monotone(eq: &AnyEquation, simulate: bool) -> Result<Option<f64
 }
 
 /// All limits of every method on one equation, in parallel across methods.
+/// The methods must apply to the equation ([`Method::applies_to`], asked where the command's
+/// plan is resolved).
 pub fn limits(methods: &[Method], eq: &AnyEquation, opts: &LimitOptions) -> Result<LimitsReport> {
-    for m in methods {
-        m.applies_to(eq)?;
-    }
     let fe_monotone = if eq.is_linear() {
         forward_euler_monotone(eq, false)?
     } else {
