@@ -8,7 +8,7 @@ use super::limits::{Analyzer, Boundary, PER_DECADE, Property, SPECTRAL_TOL, boun
 use super::run::{Recording, RunPlan, run};
 use super::spectral::mode_map;
 use super::sweep::{Status, status_of, steps_for};
-use crate::equations::{AnyEquation, EquationSummary, ModeKind};
+use crate::equations::{AnyEquation, EquationSummary, ModeKind, Spectral};
 use crate::error::{Error, Result};
 use crate::methods::Method;
 
@@ -178,12 +178,89 @@ pub struct Region {
     /// (on the dt sqrt(K) axis) and damping's stability and monotonicity limits (on the dt D
     /// axis); for the complex plane the limits on the negative real and imaginary axes.
     pub marks: Vec<(String, f64)>,
+    /// How the map behaves at each point of the figure's scene (empty without one).
+    pub scene_cells: Vec<Cell>,
 }
 
 #[derive(Clone, Debug, Serialize)]
 pub struct RegionFigure {
     pub plane: Plane,
     pub regions: Vec<Region>,
+    /// A scene's modes at one step, drawn as points of the plane (`teq plot region -e system`).
+    pub scene: Option<Scene>,
+}
+
+/// A system's modes at the step `dt`, as points of a region map's plane: `(dt sqrt(k), dt d)`
+/// of each second-order mode, `dt lambda` of each eigenvalue of a first-order one.
+#[derive(Clone, Debug, Serialize)]
+pub struct Scene {
+    pub dt: f64,
+    /// The equation's one-line description.
+    pub description: String,
+    /// The points, distinct to 1e-12 of the largest, each with how many modes sit there.
+    pub points: Vec<(f64, f64, usize)>,
+    /// The modes are an estimate (damping that does not decouple the modes).
+    pub estimate: bool,
+}
+
+impl Scene {
+    /// The modes of `eq` at `dt` in `plane`.
+    pub fn of(eq: &AnyEquation, plane: Plane, dt: f64) -> Result<Scene> {
+        let (modes, estimate) = match eq.spectral() {
+            Spectral::Modes(m) => (m, false),
+            Spectral::Coupled {
+                jacobian: Some(j), ..
+            } if plane == Plane::Complex => (j, false),
+            Spectral::Coupled { estimate, .. } => (estimate, true),
+            _ => (Vec::new(), false),
+        };
+        let mut raw: Vec<(f64, f64)> = modes
+            .iter()
+            .filter_map(|m| match (plane, m.kind) {
+                (Plane::SecondOrder, ModeKind::Second { k, d }) => {
+                    Some((dt * k.max(0.0).sqrt(), dt * d))
+                }
+                (Plane::Complex, ModeKind::First { re, im }) => Some((dt * re, dt * im)),
+                _ => None,
+            })
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .collect();
+        raw.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        let scale = raw
+            .iter()
+            .map(|p| p.0.abs().max(p.1.abs()))
+            .fold(0.0, f64::max);
+        let mut points: Vec<(f64, f64, usize)> = Vec::new();
+        for (x, y) in raw {
+            let near = |p: &(f64, f64, usize)| {
+                (p.0 - x).abs() <= 1e-12 * scale && (p.1 - y).abs() <= 1e-12 * scale
+            };
+            match points.iter_mut().rev().take(8).find(|p| near(p)) {
+                Some(p) => p.2 += 1,
+                None => points.push((x, y, 1)),
+            }
+        }
+        Ok(Scene {
+            dt,
+            description: eq.describe(),
+            points,
+            estimate,
+        })
+    }
+}
+
+/// How each method's map behaves at each point of a scene (probed as the region map's cells).
+pub fn scene_cells(methods: &[Method], plane: Plane, scene: &Scene) -> Result<Vec<Vec<Cell>>> {
+    methods
+        .iter()
+        .map(|m| {
+            scene
+                .points
+                .par_iter()
+                .map(|&(x, y, _)| classify(m, plane, x, y))
+                .collect()
+        })
+        .collect()
 }
 
 /// Classify a grid of the plane for each method, from probing its one-step map.
@@ -219,10 +296,15 @@ pub fn regions(
                 y: ys.clone(),
                 cells,
                 marks: marks(m, plane)?,
+                scene_cells: Vec::new(),
             })
         })
         .collect::<Result<Vec<_>>>()?;
-    Ok(RegionFigure { plane, regions })
+    Ok(RegionFigure {
+        plane,
+        regions,
+        scene: None,
+    })
 }
 
 /// The mode of a point of the plane, at step 1.

@@ -12,7 +12,9 @@ use clap::{Args, ValueEnum};
 use super::{EquationArgs, MethodArgs, TimeArgs};
 use crate::Error;
 use crate::analysis::budget::Budget;
-use crate::analysis::figures::{Plane, amplification, region_extent, regions, trajectories};
+use crate::analysis::figures::{
+    Change, Plane, Scene, amplification, region_extent, regions, scene_cells, trajectories,
+};
 use crate::analysis::order::{order, order_varied, step_counts};
 use crate::analysis::work::{CostMeasure, ErrorMeasure, WorkOptions, work};
 use crate::analysis::{Grid, Spacing, parse_range};
@@ -122,6 +124,10 @@ pub struct PlotArgs {
     /// Width in pixels (100 to 10000); text and lines scale with the figure.
     #[arg(long, default_value_t = 1600)]
     pub width: u32,
+    /// region of a system: its modes are drawn at the frame step 1/F [default: 60, the step
+    /// of `teq advise`]; --dt DT gives the step instead.
+    #[arg(long, value_name = "F")]
+    pub fps: Option<f64>,
     /// order-reduction: the parameter varied, NAME=A:B[:N] as `teq order --vary` (required).
     #[arg(long, value_name = "NAME=A:B[:N]", allow_hyphen_values = true)]
     pub vary: Option<String>,
@@ -299,44 +305,61 @@ fn refuse_ignored(a: &PlotArgs) -> crate::Result<()> {
     let points = ("--points", a.points.map(|p| p.to_string()));
     let dt = ("--dt", a.dt.clone());
     let vary = ("--vary", a.vary.clone());
+    let fps = ("--fps", a.fps.map(|f| f.to_string()));
     let kind = a.kind.name();
     let (refused, why): (Vec<(&str, Option<String>)>, String) = match a.kind {
         Kind::Trajectory => (
-            [vec![points, window, vary], work_only].concat(),
+            [vec![points, window, vary, fps.clone()], work_only].concat(),
             "a trajectory takes --dt (one step), --t-end or --periods, --velocity and the \
              equation's parameters"
                 .into(),
         ),
         Kind::Convergence => (
-            [vec![velocity, window, vary], work_only].concat(),
+            [vec![velocity, window, vary, fps.clone()], work_only].concat(),
             "a convergence figure takes --dt MIN:MAX, --points, --t-end or --periods and the \
              equation's parameters"
                 .into(),
         ),
         Kind::OrderReduction => (
-            [vec![velocity, window], work_only].concat(),
+            [vec![velocity, window, fps.clone()], work_only].concat(),
             "an order-reduction figure takes --vary NAME=A:B[:N], --dt MIN:MAX, --points, \
              --t-end or --periods and the equation's other parameters"
                 .into(),
         ),
         Kind::Amplification => (
-            [vec![velocity, window, vary.clone()], time, work_only]
-                .concat()
-                .into_iter()
-                .chain(states)
-                .collect(),
+            [
+                vec![velocity, window, vary.clone(), fps.clone()],
+                time,
+                work_only,
+            ]
+            .concat()
+            .into_iter()
+            .chain(states)
+            .collect(),
             "an amplification figure is of the one-step map over scaled steps: it takes --dt \
              LO:HI, --points and the equation's coefficients, not a start or an end"
                 .into(),
         ),
+        Kind::Region if scene_equation(&e.equation) => (
+            [vec![velocity, vary.clone()], time, work_only].concat(),
+            "a region map of a system takes its matrices, --dt DT or --fps F (the step its \
+             modes are drawn at), --points and --window"
+                .into(),
+        ),
         Kind::Region => (
-            [vec![dt, velocity, vary.clone()], time, params, work_only].concat(),
+            [
+                vec![dt, velocity, vary.clone(), fps],
+                time,
+                params,
+                work_only,
+            ]
+            .concat(),
             "a region map covers every step and every coefficient of its plane: it takes \
              --points and --window"
                 .into(),
         ),
         Kind::Work => (
-            vec![velocity, window, vary],
+            vec![velocity, window, vary, fps],
             "a work-precision figure takes --dt MIN:MAX, --points, --t-end or --periods, \
              --cost, --error, --no-timings and the equation's parameters"
                 .into(),
@@ -608,10 +631,37 @@ fn region_figure(
             m.applies_to(&scalar)?;
         }
     }
+    let scene = if scene_equation(&a.equation.equation) {
+        let dt = match (&a.dt, a.fps) {
+            (Some(_), Some(f)) => {
+                return Err(Error::invalid("--fps", f, "either --dt or --fps, not both").into());
+            }
+            (Some(s), None) => single(s)?,
+            (None, Some(f)) if f.is_finite() && f > 0.0 => 1.0 / f,
+            (None, Some(f)) => {
+                return Err(Error::invalid("--fps", f, "frames per second > 0").into());
+            }
+            (None, None) => 1.0 / 60.0,
+        };
+        Some(Scene::of(&p.equation, plane, dt)?)
+    } else {
+        None
+    };
     let window = match &a.window {
         Some(s) => parse_window(s, plane)?,
         None => {
-            let features = region_extent(methods, plane, EXTENT_MAX)?;
+            let mut features = region_extent(methods, plane, EXTENT_MAX)?;
+            // The scene's farthest modes are shown too (within the windows' limit).
+            if let Some(sc) = &scene {
+                let clamp = |v: f64| v.clamp(-WINDOW_MAX / 1.25, WINDOW_MAX / 1.25);
+                for &(x, y, _) in &sc.points {
+                    features.push(vec![Change {
+                        x: clamp(x),
+                        y: clamp(y),
+                        stability: true,
+                    }]);
+                }
+            }
             fit_window(
                 plane,
                 &features,
@@ -619,8 +669,24 @@ fn region_figure(
             )
         }
     };
-    let data = regions(methods, plane, window.x, window.y, n)?;
+    let mut data = regions(methods, plane, window.x, window.y, n)?;
+    if let Some(sc) = scene {
+        for (r, cells) in data
+            .regions
+            .iter_mut()
+            .zip(scene_cells(methods, plane, &sc)?)
+        {
+            r.scene_cells = cells;
+        }
+        data.scene = Some(sc);
+    }
     draw(&Figure::Region(&data))
+}
+
+/// Whether `-e` names a system, whose region map draws its modes as points (an equation of
+/// more than one degree of freedom, as its description says).
+fn scene_equation(equation: &str) -> bool {
+    crate::equations::lookup(&equation.to_ascii_lowercase()).is_some_and(|d| !d.one_dof)
 }
 
 /// `teq plot work`: the runs of `teq work` over a log range of steps, within its budgets, drawn

@@ -11,7 +11,7 @@ use super::matrix::{Mass, Matrix};
 use super::system::{
     DampingSpec, FirstOrder, SecondOrder, SystemSpec, default_state, invalid, square, state,
 };
-use super::{AnyEquation, Check, Default, Description, Flag, Kind, Param};
+use super::{AnyEquation, Check, Default, Description, Flag, Kind, Param, RegionPlane};
 use crate::error::Result;
 
 /// Memory a system takes per degree of freedom besides its matrices' entries (its vectors,
@@ -121,7 +121,8 @@ pub static LINEAR: Description = Description {
     params: &LINEAR_PARAMS,
     rate: "the largest |lambda| of J",
     scaled_label: "dt·rate",
-    plane: None,
+    // A region map of a system draws its modes at a step as points of the plane.
+    plane: Some(RegionPlane::Complex),
     one_dof: false,
     build: |v| {
         let [j, x0, v0] = &LINEAR_PARAMS;
@@ -140,7 +141,7 @@ pub static SYSTEM: Description = Description {
     params: &SYSTEM_PARAMS,
     rate: "the stiffest mode's omega",
     scaled_label: "dt·√K",
-    plane: None,
+    plane: Some(RegionPlane::SecondOrder),
     one_dof: false,
     build: |v| {
         let [mass, stiffness, damping, rayleigh, x0, v0] = &SYSTEM_PARAMS;

@@ -517,3 +517,130 @@ fn fonts_scale_with_the_figure() {
     }
     assert!(heights[1] as f64 > 1.6 * heights[0] as f64, "{heights:?}");
 }
+
+/// K of a chain of n unit masses and unit springs fixed at both ends, inline.
+fn fixed_chain(n: usize) -> String {
+    let rows: Vec<String> = (0..n)
+        .map(|i| {
+            let r: Vec<&str> = (0..n)
+                .map(|j| match i.abs_diff(j) {
+                    0 => "2",
+                    1 => "-1",
+                    _ => "0",
+                })
+                .collect();
+            format!("[{}]", r.join(","))
+        })
+        .collect();
+    format!("[{}]", rows.join(","))
+}
+
+/// A region map of a system draws its modes at the step as points, and counts those outside
+/// each method's stable set: on an undamped fixed chain of n masses (omega_j = 2 sin(j pi /
+/// (2 (n + 1)))), symplectic Euler is stable for dt omega < 2 and RK4 for dt omega < 2 sqrt 2,
+/// so at dt = 1.5 the closed form counts the modes with omega_j >= 2 / 1.5 and >= 2 sqrt 2 / 1.5.
+#[test]
+fn a_system_region_map_marks_the_modes_outside_the_stable_set() {
+    use teq::analysis::figures::{Cell, Plane, Scene, scene_cells};
+    use teq::equations::{AnyEquation, Params, Value};
+    use teq::methods::{Method, MethodOptions};
+    let n = 10;
+    let dt = 1.5;
+    let mut p = Params::default();
+    p.set(
+        "stiffness",
+        Value::Matrix(teq::input::parse_matrix("--stiffness", &fixed_chain(n)).unwrap()),
+    );
+    let eq = AnyEquation::from_name("system", &p).unwrap();
+    let scene = Scene::of(&eq, Plane::SecondOrder, dt).unwrap();
+    assert_eq!(scene.points.len(), n);
+    let omega = |j: usize| 2.0 * (j as f64 * std::f64::consts::PI / (2.0 * (n + 1) as f64)).sin();
+    for (j, &(x, y, count)) in scene.points.iter().enumerate() {
+        assert!((x - dt * omega(j + 1)).abs() < 1e-12, "mode {j}: {x}");
+        assert_eq!((y, count), (0.0, 1));
+    }
+    let methods: Vec<Method> = ["symplectic-euler", "rk4"]
+        .iter()
+        .map(|m| Method::from_name(m, &MethodOptions::default()).unwrap())
+        .collect();
+    let cells = scene_cells(&methods, Plane::SecondOrder, &scene).unwrap();
+    for (k, limit) in [2.0, 2.0 * 2f64.sqrt()].iter().enumerate() {
+        let measured = cells[k].iter().filter(|c| **c == Cell::Unstable).count();
+        let theory = (1..=n).filter(|&j| dt * omega(j) >= *limit).count();
+        assert_eq!(measured, theory, "{}", methods[k].name);
+        assert!(theory > 0 && theory < n);
+    }
+    // The figure says so above each panel.
+    let dir = tempfile::tempdir().unwrap();
+    let chain = fixed_chain(n);
+    let out = teq()
+        .args([
+            "plot",
+            "region",
+            "-m",
+            "symplectic-euler,rk4",
+            "-e",
+            "system",
+            "--stiffness",
+            &chain,
+            "--dt",
+            "1.5",
+            "--points",
+            "40",
+            "-o",
+            "r.svg",
+        ])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let texts = svg_texts(&dir.path().join("r.svg"));
+    let se = (1..=n).filter(|&j| dt * omega(j) >= 2.0).count();
+    assert!(
+        texts.contains(&format!("{se} of {n} modes outside the stable set")),
+        "{texts}"
+    );
+    // A system's region takes its matrices and a step; not a trajectory's end.
+    let out = teq()
+        .args([
+            "plot",
+            "region",
+            "-e",
+            "system",
+            "--stiffness",
+            &chain,
+            "--t-end",
+            "3",
+            "-o",
+            "x.svg",
+        ])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--t-end"));
+    let out = teq()
+        .args([
+            "plot",
+            "region",
+            "-e",
+            "system",
+            "--stiffness",
+            &chain,
+            "--dt",
+            "0.1",
+            "--fps",
+            "30",
+            "-o",
+            "x.svg",
+        ])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!dir.path().join("x.svg").exists());
+}

@@ -9,10 +9,10 @@ use plotters::style::text_anchor::{HPos, VPos};
 
 use super::axis::{Axis, FrameSpec, frame};
 use super::style::{
-    Ctx, Entry, NOMINAL, Swatch, anchored, clean, colored, err, fit_lines, legend, polyline,
-    split_legend,
+    Ctx, Entry, Marker, NOMINAL, Swatch, anchored, clean, colored, err, fit_lines, legend, marker,
+    polyline, split_legend,
 };
-use crate::analysis::figures::{Cell, Change, Plane, Region, RegionFigure};
+use crate::analysis::figures::{Cell, Change, Plane, Region, RegionFigure, Scene};
 use crate::report::num::human;
 
 type Area<DB> = DrawingArea<DB, Shift>;
@@ -237,7 +237,10 @@ pub(super) fn draw<DB: DrawingBackend>(
         .zip(&areas)
         .map(|(reg, a)| {
             let (w, _) = a.dim_in_pixel();
-            let text = limits_caption(r.plane, &reg.marks);
+            let mut text = limits_caption(r.plane, &reg.marks);
+            if let Some(sc) = &r.scene {
+                text.push_str(&scene_caption(sc, &reg.scene_cells));
+            }
             let (style, lines) =
                 fit_lines(a, ctx, &text, CAPTION_LIMITS, w as f64 - ctx.px(16.0), 2);
             (clean(&reg.method), style, lines)
@@ -275,7 +278,7 @@ pub(super) fn draw<DB: DrawingBackend>(
             .map_err(err)?;
             y += style.font.get_size() * 1.25;
         }
-        let u = panel(&body, ctx, r.plane, reg, (xl, yl))?;
+        let u = panel(&body, ctx, r.plane, reg, (xl, yl), r.scene.as_ref())?;
         any = (any.0 || u.0, any.1 || u.1, any.2 || u.2);
     }
     let mut entries = match r.plane {
@@ -297,6 +300,22 @@ pub(super) fn draw<DB: DrawingBackend>(
         },
         "boundary of the stable set",
     ));
+    if let Some(sc) = &r.scene {
+        let dt = human(sc.dt);
+        let what = if sc.estimate {
+            "a mode of the scene (an estimate: the damping couples them)"
+        } else {
+            "a mode of the scene"
+        };
+        entries.push(Entry::new(
+            Swatch::Marker(Marker::Circle, BLACK),
+            format!("{what} at dt = {dt}"),
+        ));
+        entries.push(Entry::new(
+            Swatch::Marker(Marker::Cross, BLACK),
+            "a mode outside the stable set",
+        ));
+    }
     let mut first = true;
     for (used, dash, label) in [
         (any.0, DASH_STABLE, "measured stability limit on an axis"),
@@ -337,6 +356,7 @@ fn panel<DB: DrawingBackend>(
     plane: Plane,
     reg: &Region,
     (xl, yl): (&str, &str),
+    scene: Option<&Scene>,
 ) -> anyhow::Result<(bool, bool, bool)> {
     let (nx, ny) = (reg.x.len(), reg.y.len());
     let dx = if nx > 1 { reg.x[1] - reg.x[0] } else { 1.0 };
@@ -430,8 +450,39 @@ fn panel<DB: DrawingBackend>(
             }
         }
     }
+    // The scene's modes at its step: a dot where the map is stable, a cross where not.
+    if let Some(sc) = scene {
+        for (&(x, y, _), cell) in sc.points.iter().zip(&reg.scene_cells) {
+            if !fr.inside((x, y)) {
+                continue;
+            }
+            let p = fr.px((x, y));
+            if *cell == Cell::Unstable {
+                marker(&fr.screen, ctx, Marker::Cross, p, 7.0, BLACK)?;
+            } else {
+                marker(&fr.screen, ctx, Marker::Circle, p, 3.5, BLACK)?;
+            }
+        }
+    }
     fr.draw_axes(ctx)?;
     Ok(used)
+}
+
+/// How many of a scene's modes lie outside a method's stable set, and how many the window
+/// leaves out.
+fn scene_caption(sc: &Scene, cells: &[Cell]) -> String {
+    let total: usize = sc.points.iter().map(|p| p.2).sum();
+    let unstable: usize = sc
+        .points
+        .iter()
+        .zip(cells)
+        .filter(|(_, c)| **c == Cell::Unstable)
+        .map(|(p, _)| p.2)
+        .sum();
+    format!(
+        "; at dt = {}: {unstable} of {total} modes outside the stable set",
+        human(sc.dt)
+    )
 }
 
 #[cfg(test)]

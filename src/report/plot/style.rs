@@ -576,6 +576,8 @@ pub enum Swatch {
     Exit(RGBColor),
     /// A black ring (a point on the Pareto front).
     Ring,
+    /// A marker alone (a point of the data, such as a scene's mode).
+    Marker(Marker, RGBColor),
 }
 
 #[derive(Clone, Debug)]
@@ -643,6 +645,7 @@ fn draw_swatch<DB: DrawingBackend>(
         }
         Swatch::Exit(c) => exit_marker(area, ctx, (mid.0, y - ctx.px(7.0)), true, *c),
         Swatch::Ring => ring(area, ctx, mid, 11.0),
+        Swatch::Marker(m, c) => marker(area, ctx, *m, mid, 6.0, *c),
     }
 }
 
