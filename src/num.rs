@@ -5,6 +5,7 @@
 use std::fmt;
 
 pub mod field;
+pub mod rational;
 
 /// A number as headers and messages write it; see the module documentation.
 #[derive(Clone, Copy, Debug)]

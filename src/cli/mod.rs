@@ -147,8 +147,9 @@ pub fn unused(long: &str, value: impl ToString, why: &str) -> crate::Error {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// List the methods: name, aliases, family, explicit or implicit, claimed order.
-    Methods(catalogue::CatalogueArgs),
+    /// List the methods: name, aliases, family, explicit or implicit, claimed order; with
+    /// `-m`, what their tableaux' coefficients say (order conditions, stability function).
+    Methods(catalogue::MethodsArgs),
     /// List the test equations with their parameters and defaults.
     Equations(catalogue::CatalogueArgs),
     /// Integrate each method at each step of a grid and report errors, growth and status.

@@ -348,8 +348,10 @@ impl Method {
                     tableau: loaded.tableau,
                     fixed: None,
                 },
-                order: loaded.order,
-                order_damped: loaded.order,
+                // The order the coefficients have (for time-dependent problems, with c as
+                // written), not the order the file states (a warning says where they differ).
+                order: Some(loaded.algebra.order),
+                order_damped: Some(loaded.algebra.order),
                 warnings: loaded.warnings,
                 source: Some(Path::new(path).to_path_buf()),
             });

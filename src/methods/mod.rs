@@ -6,6 +6,7 @@
 //! their stage loops unroll); the partitioned second-order schemes of the notes (slides 21-27)
 //! are a handful of update formulas. The analysis never matches on a method's name.
 
+pub mod algebra;
 mod alpha;
 mod catalogue;
 mod explicit;

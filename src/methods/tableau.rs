@@ -4,7 +4,9 @@ use std::path::Path;
 
 use serde::Deserialize;
 
+use super::algebra::Exact;
 use crate::error::{Error, Result};
+use crate::num::rational::Rational;
 
 /// A Runge-Kutta method in Butcher form: stages `K_i = f(t + c_i h, y + h sum_j a_ij K_j)`,
 /// update `y1 = y0 + h sum_i b_i K_i` (Hairer, Norsett and Wanner, *Solving ODEs I*, II.1).
@@ -14,15 +16,30 @@ pub struct Tableau {
     pub a: Vec<f64>,
     pub b: Vec<f64>,
     pub c: Vec<f64>,
+    /// The same coefficients as exact rationals, where every one is known exactly (given as
+    /// a fraction or an integer, or a float that is a multiple of 2^-10); the algebra
+    /// ([`super::algebra`]) is then exact.
+    pub exact: Option<Exact>,
 }
 
 impl Tableau {
-    fn new(a: Vec<Vec<f64>>, b: Vec<f64>, c: Vec<f64>) -> Self {
-        Tableau {
-            a: a.into_iter().flatten().collect(),
-            b,
-            c,
-        }
+    /// A tableau from floats: exact where every float is a dyadic rational
+    /// ([`Rational::from_dyadic`]).
+    pub fn new(a: Vec<Vec<f64>>, b: Vec<f64>, c: Vec<f64>) -> Self {
+        let a: Vec<f64> = a.into_iter().flatten().collect();
+        let exact = (|| {
+            let conv = |v: &[f64]| {
+                v.iter()
+                    .map(|&x| Rational::from_dyadic(x))
+                    .collect::<Option<Vec<_>>>()
+            };
+            Some(Exact {
+                a: conv(&a)?,
+                b: conv(&b)?,
+                c: conv(&c)?,
+            })
+        })();
+        Tableau { a, b, c, exact }
     }
 
     /// The tableau of a compile-time one.
@@ -32,6 +49,27 @@ impl Tableau {
             R::B.to_vec(),
             R::C.to_vec(),
         )
+    }
+
+    /// A built-in tableau whose floats are fractions with small denominators (1/6, 2/3): each
+    /// is read as the fraction p/q, q <= 24, whose nearest float it is. For the built-in
+    /// constants only, whose fractions are known; a user's floats are never guessed at.
+    fn with_small_fractions(mut self) -> Self {
+        let guess = |x: f64| {
+            (1..=24i128).find_map(|q| {
+                let p = (x * q as f64).round();
+                (p / q as f64 == x).then(|| Rational::new(p as i128, q))?
+            })
+        };
+        let conv = |v: &[f64]| v.iter().map(|&x| guess(x)).collect::<Option<Vec<_>>>();
+        self.exact = (|| {
+            Some(Exact {
+                a: conv(&self.a)?,
+                b: conv(&self.b)?,
+                c: conv(&self.c)?,
+            })
+        })();
+        self
     }
 
     pub fn stages(&self) -> usize {
@@ -58,13 +96,13 @@ impl Tableau {
         Self::of::<Heun, 2>()
     }
     pub fn rk3() -> Self {
-        Self::of::<Rk3, 3>()
+        Self::of::<Rk3, 3>().with_small_fractions()
     }
     pub fn ssprk3() -> Self {
-        Self::of::<Ssprk3, 3>()
+        Self::of::<Ssprk3, 3>().with_small_fractions()
     }
     pub fn rk4() -> Self {
-        Self::of::<Rk4, 4>()
+        Self::of::<Rk4, 4>().with_small_fractions()
     }
 
     /// Backward Euler: `y1 = y0 + h f(y1)`.
@@ -204,25 +242,72 @@ const_tableau!(
     [0.0, 0.5, 0.5, 1.0]
 );
 
+/// A coefficient as a file writes it: an integer, a float, or a string holding a fraction
+/// (`"1/6"`) or a decimal (`"0.3"`), both exact.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+enum Coef {
+    Int(i64),
+    Float(f64),
+    Text(String),
+}
+
 /// A tableau file as written by a user.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct TableauFile {
     name: Option<String>,
     order: Option<u32>,
-    a: Vec<Vec<f64>>,
-    b: Vec<f64>,
-    c: Vec<f64>,
+    a: Vec<Vec<Coef>>,
+    b: Vec<Coef>,
+    c: Vec<Coef>,
 }
 
-/// A tableau loaded from a file, with its optional name and claimed order, and the warnings
-/// that validation raised (for the command line to print).
+/// A tableau loaded from a file, with its optional name and stated order, its algebra, and
+/// the warnings that validation raised (for the command line to print).
 #[derive(Clone, Debug)]
 pub struct LoadedTableau {
     pub name: Option<String>,
+    /// The order the file states (`order = 4`); the order teq claims is the algebra's.
     pub order: Option<u32>,
     pub tableau: Tableau,
+    pub algebra: super::algebra::Algebra,
     pub warnings: Vec<String>,
+}
+
+/// A coefficient's float value and, where it is exact, its rational value; `Err` says what is
+/// wrong with it.
+fn coefficient(v: &Coef) -> std::result::Result<(f64, Option<Rational>), String> {
+    match v {
+        Coef::Int(n) => Ok((*n as f64, Some(Rational::int(*n)))),
+        Coef::Float(x) => Ok((*x, Rational::from_dyadic(*x))),
+        Coef::Text(t) => {
+            let bad = |why: String| {
+                format!(
+                    "'{}' is {why}; give a number, or a string holding a fraction such as \"1/6\" or a decimal such as \"0.3\"",
+                    crate::text::value(t)
+                )
+            };
+            match Rational::parse(t).map_err(|e| bad(e.to_string()))? {
+                Some(r) => Ok((r.to_f64(), Some(r))),
+                // Too long for 128 bits: the float value, and a float algebra.
+                None => {
+                    let x = match t.split_once('/') {
+                        Some((p, q)) => {
+                            p.trim().parse::<f64>().unwrap_or(f64::NAN)
+                                / q.trim().parse::<f64>().unwrap_or(f64::NAN)
+                        }
+                        None => t.trim().parse::<f64>().unwrap_or(f64::NAN),
+                    };
+                    if x.is_finite() {
+                        Ok((x, None))
+                    } else {
+                        Err(bad("not a finite number".into()))
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// Read and validate a Butcher tableau from a `.toml` or `.json` file (by extension; other
@@ -268,49 +353,116 @@ pub fn load(path: &Path) -> Result<LoadedTableau> {
     if parsed.c.len() != s {
         return Err(err(
             "c",
-            format!("has {} entries but b has {s}", parsed.c.len()),
+            format!("has {} entries but b has {s} entries", parsed.c.len()),
         ));
     }
-    let finite = |name: &str, v: &[f64]| -> Result<()> {
-        match v.iter().position(|x| !x.is_finite()) {
-            Some(i) => Err(err(
-                &format!("{name}[{i}]"),
-                format!("{} is not finite", v[i]),
-            )),
-            None => Ok(()),
-        }
+    let read = |name: &str, v: &[Coef]| -> Result<Vec<(f64, Option<Rational>)>> {
+        v.iter()
+            .enumerate()
+            .map(|(i, x)| {
+                let field = format!("{name}[{i}]");
+                let (f, r) = coefficient(x).map_err(|m| err(&field, m))?;
+                if !f.is_finite() {
+                    return Err(err(&field, format!("{f} is not finite")));
+                }
+                Ok((f, r))
+            })
+            .collect()
     };
+    let mut a = Vec::new();
     for (i, row) in parsed.a.iter().enumerate() {
-        finite(&format!("a[{i}]"), row)?;
+        a.extend(read(&format!("a[{i}]"), row)?);
     }
-    finite("b", &parsed.b)?;
-    finite("c", &parsed.c)?;
-    let mut warnings = Vec::new();
-    for (i, row) in parsed.a.iter().enumerate() {
-        let sum: f64 = row.iter().sum();
-        if (sum - parsed.c[i]).abs() > 1e-12 * (1.0 + sum.abs()) {
-            warnings.push(format!(
-                "tableau file '{}': c[{i}] = {} differs from the row sum of a[{i}] = {}; the time of stage {i} uses c",
-                path.display(),
-                crate::num::Num(parsed.c[i]),
-                crate::num::Num(sum)
-            ));
-        }
-    }
-    let bsum: f64 = parsed.b.iter().sum();
-    if (bsum - 1.0).abs() > 1e-12 {
-        warnings.push(format!(
-            "tableau file '{}': the weights b sum to {}, not 1: the method is not consistent",
-            path.display(),
-            crate::num::Num(bsum)
-        ));
-    }
+    let (b, c) = (read("b", &parsed.b)?, read("c", &parsed.c)?);
+    let floats = |v: &[(f64, Option<Rational>)]| v.iter().map(|x| x.0).collect::<Vec<_>>();
+    let exacts = |v: &[(f64, Option<Rational>)]| v.iter().map(|x| x.1).collect::<Option<Vec<_>>>();
+    let exact = (|| {
+        Some(Exact {
+            a: exacts(&a)?,
+            b: exacts(&b)?,
+            c: exacts(&c)?,
+        })
+    })();
+    let tableau = Tableau {
+        a: floats(&a),
+        b: floats(&b),
+        c: floats(&c),
+        exact,
+    };
+    let algebra = super::algebra::analyze(&tableau);
+    let warnings = warnings(path, &tableau, &algebra, parsed.order);
     Ok(LoadedTableau {
         name: parsed.name,
         order: parsed.order,
-        tableau: Tableau::new(parsed.a, parsed.b, parsed.c),
+        tableau,
+        algebra,
         warnings,
     })
+}
+
+/// What a user should hear about a tableau file's coefficients: a `c` that is not the row
+/// sums of `a` (naming the rows), weights that do not sum to 1, a stated order the
+/// coefficients do not have.
+fn warnings(
+    path: &Path,
+    t: &Tableau,
+    alg: &super::algebra::Algebra,
+    stated: Option<u32>,
+) -> Vec<String> {
+    use crate::num::Num;
+    let mut out = Vec::new();
+    let file = path.display();
+    if !alg.c_consistent {
+        let rows: Vec<String> = alg
+            .c_inconsistent_rows
+            .iter()
+            .map(|&i| {
+                let sum: f64 = (0..t.stages()).map(|j| t.a(i, j)).sum();
+                format!("c[{i}] = {} (row sum {})", Num(t.c[i]), Num(sum))
+            })
+            .collect();
+        out.push(format!(
+            "tableau file '{file}': c differs from the row sums of a in {} {}: {}; the times of the stages use c as written, so the method has order {} on time-dependent problems{}",
+            if rows.len() == 1 { "row" } else { "rows" },
+            alg.c_inconsistent_rows
+                .iter()
+                .map(|i| i.to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
+            rows.join(", "),
+            alg.order,
+            alg.order_autonomous
+                .map(|p| format!(" and {p} on autonomous ones"))
+                .unwrap_or_default()
+        ));
+    }
+    let bsum: f64 = t.b.iter().sum();
+    if alg.order_autonomous.unwrap_or(alg.order) == 0 {
+        out.push(format!(
+            "tableau file '{file}': the weights b sum to {}, not 1: the method is not consistent",
+            Num(bsum)
+        ));
+    }
+    if let Some(p) = stated
+        && p != alg.order
+        && !(alg.order_is_lower_bound && p > alg.order)
+    {
+        let next = alg.max_residual.get(alg.order as usize).copied();
+        out.push(format!(
+            "tableau file '{file}' states order {p}, but its coefficients satisfy the order conditions to order {}{}; teq claims {}",
+            alg.order,
+            match next {
+                Some(r) if p > alg.order => format!(
+                    " (the largest residual of order {} is {})",
+                    alg.order + 1,
+                    Num(r)
+                ),
+                _ => String::new(),
+            },
+            alg.order
+        ));
+    }
+    out
 }
 
 #[cfg(test)]
