@@ -15,9 +15,9 @@
 //! | `x0`, `v0` | the initial state: a number, or an array for a system |
 //! | `jacobian`, `mass`, `stiffness`, `damping` | a system's matrices: inline (`"[[2,-1],[-1,2]]"`) or a `.csv`/`.mtx` path relative to the case file |
 //! | `rayleigh` | `[alpha, beta]`: D = alpha M + beta K |
-//! | `check` | `stability`, `stability-dt` (the limit in seconds), `monotonicity`, `simulated-stability`, `simulated-monotonicity`, `order-x`, `order-v`, `ssp`, `rho-inf`, `substeps-per-frame`, `k-max` (required) |
-//! | `expect` | a number, or a word: `never`, `unconditional`, `not-applicable` (limits), `exact`, `floor` (orders), `none` (substeps); the TOML number `inf` means `unconditional` for a limit and an infinite SSP coefficient or K_max (required) |
-//! | `tol` | tolerance, finite and >= 0: relative for limits, SSP coefficients and K_max (default 1e-8; 1e-2 for simulated limits), absolute for orders (0.2) and rho_inf (1e-6), exact for substeps |
+//! | `check` | `stability`, `stability-dt` (the limit in seconds), `monotonicity`, `simulated-stability`, `simulated-monotonicity`, `order-x`, `order-v`, `ssp`, `rho-inf`, `substeps-per-frame`, `k-max`, and the algebra of a tableau (no equation): `algebraic-order`, `algebraic-order-autonomous`, `stage-order`, `c-consistent`, `a-stable`, `l-stable`, `principal-error-norm` (required) |
+//! | `expect` | a number, or a word: `never`, `unconditional`, `not-applicable` (limits), `exact`, `floor` (orders), `none` (substeps), `true`/`false` (TOML booleans too: `c-consistent`, `a-stable`, `l-stable`); the TOML number `inf` means `unconditional` for a limit and an infinite SSP coefficient or K_max (required) |
+//! | `tol` | tolerance, finite and >= 0: relative for limits, SSP coefficients, K_max and principal error norms (default 1e-8; 1e-2 for simulated limits), absolute for measured orders (0.2) and rho_inf (1e-6), exact for substeps and algebraic orders |
 //! | `t_end` | end time of an order study (finite, > 0; default 10 / rate) |
 //! | `fps`, `amplitude_loss_per_second`, `period_error`, `no_overshoot` | `substeps-per-frame`: the scene's frame rate (default 60) and tolerances |
 //!
@@ -57,9 +57,19 @@ pub enum Quantity {
     RhoInf,
     SubstepsPerFrame,
     KMax,
+    /// The algebra of a tableau (no equation): the order from the order conditions with c
+    /// as written, the order with c = A 1, the stage order, whether c = A 1, A- and
+    /// L-stability, nodepy's principal error norm.
+    AlgebraicOrder,
+    AlgebraicOrderAutonomous,
+    StageOrder,
+    CConsistent,
+    AStable,
+    LStable,
+    PrincipalErrorNorm,
 }
 
-const QUANTITIES: [(&str, Quantity); 11] = [
+const QUANTITIES: [(&str, Quantity); 18] = [
     ("stability", Quantity::Stability),
     ("stability-dt", Quantity::StabilityDt),
     ("monotonicity", Quantity::Monotonicity),
@@ -71,6 +81,16 @@ const QUANTITIES: [(&str, Quantity); 11] = [
     ("rho-inf", Quantity::RhoInf),
     ("substeps-per-frame", Quantity::SubstepsPerFrame),
     ("k-max", Quantity::KMax),
+    ("algebraic-order", Quantity::AlgebraicOrder),
+    (
+        "algebraic-order-autonomous",
+        Quantity::AlgebraicOrderAutonomous,
+    ),
+    ("stage-order", Quantity::StageOrder),
+    ("c-consistent", Quantity::CConsistent),
+    ("a-stable", Quantity::AStable),
+    ("l-stable", Quantity::LStable),
+    ("principal-error-norm", Quantity::PrincipalErrorNorm),
 ];
 
 impl Quantity {
@@ -85,6 +105,11 @@ impl Quantity {
             Quantity::Ssp | Quantity::KMax => &["inf"],
             Quantity::RhoInf => &["none"],
             Quantity::SubstepsPerFrame => &["none"],
+            Quantity::CConsistent | Quantity::AStable | Quantity::LStable => &["true", "false"],
+            Quantity::AlgebraicOrder
+            | Quantity::AlgebraicOrderAutonomous
+            | Quantity::StageOrder => &[],
+            Quantity::PrincipalErrorNorm => &["none"],
         }
     }
 
@@ -93,7 +118,10 @@ impl Quantity {
             Quantity::OrderX | Quantity::OrderV => 0.2,
             Quantity::SimulatedStability | Quantity::SimulatedMonotonicity => 1e-2,
             Quantity::RhoInf => 1e-6,
-            Quantity::SubstepsPerFrame => 0.0,
+            Quantity::SubstepsPerFrame
+            | Quantity::AlgebraicOrder
+            | Quantity::AlgebraicOrderAutonomous
+            | Quantity::StageOrder => 0.0,
             _ => 1e-8,
         }
     }
@@ -102,7 +130,27 @@ impl Quantity {
     fn absolute(self) -> bool {
         matches!(
             self,
-            Quantity::OrderX | Quantity::OrderV | Quantity::RhoInf | Quantity::SubstepsPerFrame
+            Quantity::OrderX
+                | Quantity::OrderV
+                | Quantity::RhoInf
+                | Quantity::SubstepsPerFrame
+                | Quantity::AlgebraicOrder
+                | Quantity::AlgebraicOrderAutonomous
+                | Quantity::StageOrder
+        )
+    }
+
+    /// A figure of the tableau alone, which no equation enters.
+    fn algebraic(self) -> bool {
+        matches!(
+            self,
+            Quantity::AlgebraicOrder
+                | Quantity::AlgebraicOrderAutonomous
+                | Quantity::StageOrder
+                | Quantity::CConsistent
+                | Quantity::AStable
+                | Quantity::LStable
+                | Quantity::PrincipalErrorNorm
         )
     }
 
@@ -534,7 +582,8 @@ fn read_expect(r: &Reader, check_word: &str, check: Quantity) -> Result<Expect> 
     let expect_item = r
         .item("expect")
         .ok_or_else(|| r.err("expect", None, "is missing"))?;
-    if let Some(s) = expect_item.as_str() {
+    let boolean = expect_item.as_bool().map(|b| b.to_string());
+    if let Some(s) = expect_item.as_str().or(boolean.as_deref()) {
         if !check.words().contains(&s) {
             return Err(r.err(
                 "expect",
@@ -643,7 +692,8 @@ fn read_case(r: &Reader) -> Result<Case> {
     let method = r.required("method")?;
     let (check_word, check) = read_check(r)?;
     let equation = r.string("equation")?;
-    if equation.is_none() && !matches!(check, Quantity::Ssp | Quantity::KMax) {
+    if equation.is_none() && !(matches!(check, Quantity::Ssp | Quantity::KMax) || check.algebraic())
+    {
         return Err(r.err(
             "equation",
             None,
@@ -846,6 +896,40 @@ pub fn measure(c: &Case) -> Result<Expect> {
                 (FitKind::Floor, _) => Expect::Word("floor".into()),
                 (_, Some(p)) => Expect::Number(p),
                 (_, None) => Expect::Word("no window".into()),
+            }
+        }
+        q @ (Quantity::AlgebraicOrder
+        | Quantity::AlgebraicOrderAutonomous
+        | Quantity::StageOrder
+        | Quantity::CConsistent
+        | Quantity::AStable
+        | Quantity::LStable
+        | Quantity::PrincipalErrorNorm) => {
+            let t = m.tableau().ok_or_else(|| {
+                Error::invalid(
+                    "check",
+                    q.word(),
+                    format!(
+                        "'{}' is not a Runge-Kutta method: the algebraic checks read a Butcher tableau",
+                        m.name
+                    ),
+                )
+            })?;
+            let a = crate::methods::algebra::analyze(t);
+            let word = |b: bool| Expect::Word(b.to_string());
+            match q {
+                Quantity::AlgebraicOrder => Expect::Number(f64::from(a.order)),
+                Quantity::AlgebraicOrderAutonomous => {
+                    Expect::Number(f64::from(a.order_autonomous.unwrap_or(a.order)))
+                }
+                Quantity::StageOrder => Expect::Number(f64::from(a.stage_order)),
+                Quantity::CConsistent => word(a.c_consistent),
+                Quantity::AStable => word(a.a_stable),
+                Quantity::LStable => word(a.l_stable),
+                _ => match a.principal_error_norm {
+                    Some(v) => Expect::Number(v),
+                    None => Expect::Word("none".into()),
+                },
             }
         }
         Quantity::Ssp => match m.tableau().map(ssp_coefficient) {

@@ -5,6 +5,7 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
+mod algebra;
 mod alloc;
 mod alpha_methods;
 mod bad_inputs;
