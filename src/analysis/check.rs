@@ -105,7 +105,8 @@ impl Quantity {
             Quantity::Ssp | Quantity::KMax => &["inf"],
             Quantity::RhoInf => &["none"],
             Quantity::SubstepsPerFrame => &["none"],
-            Quantity::CConsistent | Quantity::AStable | Quantity::LStable => &["true", "false"],
+            Quantity::CConsistent => &["true", "false"],
+            Quantity::AStable | Quantity::LStable => &["true", "false", "none"],
             Quantity::AlgebraicOrder
             | Quantity::AlgebraicOrderAutonomous
             | Quantity::StageOrder => &[],
@@ -924,8 +925,16 @@ pub fn measure(c: &Case) -> Result<Expect> {
                 }
                 Quantity::StageOrder => Expect::Number(f64::from(a.stage_order)),
                 Quantity::CConsistent => word(a.c_consistent),
-                Quantity::AStable => word(a.a_stable),
-                Quantity::LStable => word(a.l_stable),
+                Quantity::AStable | Quantity::LStable => {
+                    match if q == Quantity::AStable {
+                        a.a_stable
+                    } else {
+                        a.l_stable
+                    } {
+                        Some(b) => word(b),
+                        None => Expect::Word("none".into()),
+                    }
+                }
                 _ => match a.principal_error_norm {
                     Some(v) => Expect::Number(v),
                     None => Expect::Word("none".into()),

@@ -103,9 +103,9 @@ impl Report for AlgebraReport {
                         .map(|a| rows_text(&a.c_inconsistent_rows))
                         .unwrap_or_default(),
                     stiffly_accurate: a.map(|a| a.stiffly_accurate),
-                    a_stable: a.map(|a| a.a_stable),
-                    l_stable: a.map(|a| a.l_stable),
-                    rho_inf: a.map(|a| a.rho_inf),
+                    a_stable: a.and_then(|a| a.a_stable),
+                    l_stable: a.and_then(|a| a.l_stable),
+                    rho_inf: a.and_then(|a| a.rho_inf),
                     principal_error_norm: a.and_then(|a| a.principal_error_norm),
                     ssp_coefficient: m.ssp_coefficient,
                 }
@@ -164,9 +164,9 @@ impl Report for AlgebraReport {
                     format!("no (rows {})", rows_text(&a.c_inconsistent_rows))
                 },
                 yes(a.stiffly_accurate),
-                yes(a.a_stable),
-                yes(a.l_stable),
-                report::num::human(a.rho_inf),
+                a.a_stable.map(yes).unwrap_or_else(|| "-".into()),
+                a.l_stable.map(yes).unwrap_or_else(|| "-".into()),
+                report::num::human_opt(a.rho_inf),
                 report::num::human_opt(a.principal_error_norm),
                 report::num::human_opt(m.ssp_coefficient),
                 match a.arithmetic {
@@ -186,7 +186,7 @@ impl Report for AlgebraReport {
                 "float arithmetic: a condition holds when its residual is at most {} times the sum of the absolute values of its terms; A-stability samples |R(iy)| <= 1 + {} at {} points, L-stability needs |R(inf)| <= {}.",
                 crate::num::Num(algebra::FLOAT_TOL),
                 crate::num::Num(algebra::STABILITY_TOL),
-                4001,
+                algebra::AXIS_SAMPLES,
                 crate::num::Num(algebra::STABILITY_TOL),
             ));
         }

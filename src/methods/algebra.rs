@@ -42,7 +42,10 @@ pub const POLY_TOL: f64 = 1e-12;
 /// `Re > STABILITY_TOL |pole|`; L-stability: `|R(inf)| <= STABILITY_TOL`.
 pub const STABILITY_TOL: f64 = 1e-9;
 /// Samples of the imaginary axis in float A-stability, log-spaced in `[1e-4, 1e4]`.
-const AXIS_SAMPLES: usize = 4001;
+pub const AXIS_SAMPLES: usize = 4001;
+/// The stability function is computed for tableaux of at most this many stages (its
+/// polynomials cost `s^4`); beyond, the stability fields are absent.
+pub const MAX_STABILITY_STAGES: usize = 64;
 
 /// What `A`'s structure is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -105,14 +108,16 @@ pub struct Algebra {
     /// The rows (from 0) whose `c_i` differs from the row sum.
     pub c_inconsistent_rows: Vec<usize>,
     pub stiffly_accurate: bool,
-    pub a_stable: bool,
-    pub l_stable: bool,
+    /// None where the stability function was not computed (more than
+    /// [`MAX_STABILITY_STAGES`] stages, or [`orders`] only).
+    pub a_stable: Option<bool>,
+    pub l_stable: Option<bool>,
     /// `|R(inf)|`, infinite for an explicit method.
-    #[serde(serialize_with = "crate::num::field::f64")]
-    pub rho_inf: f64,
+    #[serde(serialize_with = "crate::num::field::opt")]
+    pub rho_inf: Option<f64>,
     /// nodepy's `principal_error_norm`: the 2-norm of `(Phi(t) - 1/gamma(t)) / sigma(t)` over
-    /// the trees of order `order + 1` (leaves weighted by `c`); None when the order is only a
-    /// lower bound.
+    /// the trees of order `order + 1` (leaves weighted by `c`); where `c` is not `A 1`, over
+    /// the two-kind trees that define `order`. None when the order is only a lower bound.
     #[serde(serialize_with = "crate::num::field::opt")]
     pub principal_error_norm: Option<f64>,
     /// The stability function `R(z) = P(z)/Q(z)`, coefficients from `z^0` (exact as `p/q`
@@ -464,10 +469,12 @@ fn order_by<S: Scalar>(
     Some((MAX_ORDER, worst))
 }
 
-/// nodepy's principal error norm at order `n` (one-kind trees, leaves weighted by `c`).
-fn error_norm<S: Scalar>(k: &Coefs<S>, n: u32) -> Option<f64> {
-    let mut forest = Forest::new(false);
-    let mut w = Weights::<S>::new(true);
+/// nodepy's principal error norm at order `n` (one-kind trees, leaves weighted by `c`); with
+/// `two_kinds` (an inconsistent `c`), over the two-kind trees instead, whose symmetries are
+/// those of the coloured trees.
+fn error_norm<S: Scalar>(k: &Coefs<S>, n: u32, two_kinds: bool) -> Option<f64> {
+    let mut forest = Forest::new(two_kinds);
+    let mut w = Weights::<S>::new(!two_kinds);
     let mut sum = S::int(0);
     for id in forest.ids(n).to_vec() {
         let t = &forest.trees[id];
@@ -554,8 +561,14 @@ fn det_poly<S: Scalar>(m: &[S], s: usize) -> Option<Vec<S>> {
     Some(q)
 }
 
-/// Everything but the SSP coefficient, in one arithmetic; None on an exact overflow.
-fn analyze_in<S: Scalar>(t: &Tableau, k: &Coefs<S>, arithmetic: Arithmetic) -> Option<Algebra> {
+/// Everything but the SSP coefficient (the stability function and the error norm only when
+/// `full`), in one arithmetic; None on an exact overflow.
+fn analyze_in<S: Scalar>(
+    t: &Tableau,
+    k: &Coefs<S>,
+    arithmetic: Arithmetic,
+    full: bool,
+) -> Option<Algebra> {
     let s = k.s;
     let abs = abs_coefs(t);
     let sums = k.row_sums()?;
@@ -567,23 +580,61 @@ fn analyze_in<S: Scalar>(t: &Tableau, k: &Coefs<S>, arithmetic: Arithmetic) -> O
         }
     }
     let consistent = bad_rows.is_empty();
-    let (order, max_residual) = order_by(k, &abs, &mut Forest::new(!consistent), true)?;
+    // With c = A 1, the one-kind trees (a leaf weighs c, nodepy's way, = A 1); otherwise the
+    // two-kind trees, whose y-leaves weigh A 1 and t-leaves c.
+    let (order, max_residual) = order_by(k, &abs, &mut Forest::new(!consistent), consistent)?;
     let order_autonomous = if consistent {
         None
     } else {
         Some(order_by(k, &abs, &mut Forest::new(false), false)?.0)
     };
     let lower_bound = order == MAX_ORDER;
-    let principal_error_norm = if lower_bound {
+    let principal_error_norm = if lower_bound || !full {
         None
     } else {
-        Some(error_norm(k, order + 1)?)
+        Some(error_norm(k, order + 1, !consistent)?)
     };
     let stiffly_accurate = (0..s).try_fold(true, |ok, j| {
         let r = k.a(s - 1, j).sub(k.b[j])?;
         Some(ok && negligible(r, abs.a(s - 1, j) + abs.b[j]))
     })?;
-    // R(z) = P(z)/Q(z): Q = det(I - z A), P = det(I - z (A - e b^T)).
+    let stability = if full && s <= MAX_STABILITY_STAGES {
+        Some(stability_of(t, k)?)
+    } else {
+        None
+    };
+    Some(Algebra {
+        stages: s,
+        kind: kind(t),
+        arithmetic,
+        order,
+        order_is_lower_bound: lower_bound,
+        order_autonomous,
+        max_residual,
+        stage_order: stage_order(k, &abs)?,
+        c_consistent: consistent,
+        c_inconsistent_rows: bad_rows,
+        stiffly_accurate,
+        a_stable: stability.as_ref().map(|x| x.a_stable),
+        l_stable: stability.as_ref().map(|x| x.l_stable),
+        rho_inf: stability.as_ref().map(|x| x.rho_inf),
+        principal_error_norm,
+        stability_numerator: stability.as_ref().map(|x| x.p.clone()).unwrap_or_default(),
+        stability_denominator: stability.map(|x| x.q).unwrap_or_default(),
+    })
+}
+
+struct Stability {
+    a_stable: bool,
+    l_stable: bool,
+    rho_inf: f64,
+    p: Vec<String>,
+    q: Vec<String>,
+}
+
+/// `R(z) = P(z)/Q(z)`: `Q = det(I - z A)`, `P = det(I - z (A - e b^T))`, and what it says.
+fn stability_of<S: Scalar>(t: &Tableau, k: &Coefs<S>) -> Option<Stability> {
+    let s = k.s;
     let q = det_poly(&k.a, s)?;
     let pm: Vec<S> = (0..s * s)
         .map(|ij| k.a[ij].sub(k.b[ij % s]))
@@ -601,24 +652,12 @@ fn analyze_in<S: Scalar>(t: &Tableau, k: &Coefs<S>, arithmetic: Arithmetic) -> O
         } else {
             rho_inf <= STABILITY_TOL
         };
-    Some(Algebra {
-        stages: s,
-        kind: kind(t),
-        arithmetic,
-        order,
-        order_is_lower_bound: lower_bound,
-        order_autonomous,
-        max_residual,
-        stage_order: stage_order(k, &abs)?,
-        c_consistent: consistent,
-        c_inconsistent_rows: bad_rows,
-        stiffly_accurate,
+    Some(Stability {
         a_stable,
         l_stable,
         rho_inf,
-        principal_error_norm,
-        stability_numerator: p.iter().map(|x| x.text()).collect(),
-        stability_denominator: q.iter().map(|x| x.text()).collect(),
+        p: p.iter().map(|x| x.text()).collect(),
+        q: q.iter().map(|x| x.text()).collect(),
     })
 }
 
@@ -668,6 +707,16 @@ fn float_a_stable(t: &Tableau, p: &[f64], q: &[f64]) -> bool {
 
 /// The algebra of a tableau: exact where its coefficients are, else in floats.
 pub fn analyze(t: &Tableau) -> Algebra {
+    analyze_depth(t, true)
+}
+
+/// The orders, stage order and consistency of `c` only (what loading a tableau file needs;
+/// its stability fields and error norm are absent).
+pub fn orders(t: &Tableau) -> Algebra {
+    analyze_depth(t, false)
+}
+
+fn analyze_depth(t: &Tableau, full: bool) -> Algebra {
     let float = || Coefs {
         s: t.stages(),
         a: t.a.clone(),
@@ -681,13 +730,13 @@ pub fn analyze(t: &Tableau) -> Algebra {
             b: e.b.clone(),
             c: e.c.clone(),
         };
-        if let Some(r) = analyze_in(t, &k, Arithmetic::Exact) {
+        if let Some(r) = analyze_in(t, &k, Arithmetic::Exact, full) {
             return r;
         }
-        return analyze_in(t, &float(), Arithmetic::FloatAfterOverflow)
+        return analyze_in(t, &float(), Arithmetic::FloatAfterOverflow, full)
             .expect("float arithmetic does not fail");
     }
-    analyze_in(t, &float(), Arithmetic::Float).expect("float arithmetic does not fail")
+    analyze_in(t, &float(), Arithmetic::Float, full).expect("float arithmetic does not fail")
 }
 
 /// Exact polynomial algebra for A-stability.

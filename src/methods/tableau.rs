@@ -271,6 +271,7 @@ pub struct LoadedTableau {
     /// The order the file states (`order = 4`); the order teq claims is the algebra's.
     pub order: Option<u32>,
     pub tableau: Tableau,
+    /// Its orders and the consistency of `c` ([`super::algebra::orders`]: no stability).
     pub algebra: super::algebra::Algebra,
     pub warnings: Vec<String>,
 }
@@ -389,7 +390,7 @@ pub fn load(path: &Path) -> Result<LoadedTableau> {
         c: floats(&c),
         exact,
     };
-    let algebra = super::algebra::analyze(&tableau);
+    let algebra = super::algebra::orders(&tableau);
     let warnings = warnings(path, &tableau, &algebra, parsed.order);
     Ok(LoadedTableau {
         name: parsed.name,

@@ -19,6 +19,11 @@ fn builtin(name: &str) -> Algebra {
     analyze(m.tableau().unwrap())
 }
 
+/// The whole algebra (loading a file computes its orders only).
+fn full(l: &LoadedTableau) -> Algebra {
+    analyze(&l.tableau)
+}
+
 fn write(dir: &tempfile::TempDir, name: &str, text: &str) -> LoadedTableau {
     let p = dir.path().join(name);
     std::fs::write(&p, text).unwrap();
@@ -33,16 +38,13 @@ fn expect(name: &str, a: &Algebra, k: Known) {
     let (p, q, astab, lstab, rho, sa, kind) = k;
     assert_eq!(a.order, p, "{name}: order; {a:?}");
     assert_eq!(a.stage_order, q, "{name}: stage order; {a:?}");
-    assert_eq!(a.a_stable, astab, "{name}: A-stable; {a:?}");
-    assert_eq!(a.l_stable, lstab, "{name}: L-stable; {a:?}");
+    assert_eq!(a.a_stable, Some(astab), "{name}: A-stable; {a:?}");
+    assert_eq!(a.l_stable, Some(lstab), "{name}: L-stable; {a:?}");
+    let rho_inf = a.rho_inf.unwrap();
     if rho.is_infinite() {
-        assert!(a.rho_inf.is_infinite(), "{name}: rho_inf {}", a.rho_inf);
+        assert!(rho_inf.is_infinite(), "{name}: rho_inf {rho_inf}");
     } else {
-        assert!(
-            (a.rho_inf - rho).abs() <= 1e-12,
-            "{name}: rho_inf {}",
-            a.rho_inf
-        );
+        assert!((rho_inf - rho).abs() <= 1e-12, "{name}: rho_inf {rho_inf}");
     }
     assert_eq!(a.stiffly_accurate, sa, "{name}: stiffly accurate");
     assert_eq!(a.kind, kind, "{name}: kind");
@@ -130,7 +132,7 @@ fn orders_stage_orders_and_stability_from_the_literature() {
     for (name, k, arith) in files {
         let l = file(name);
         assert_eq!(l.algebra.arithmetic, arith, "{name}");
-        expect(name, &l.algebra, k);
+        expect(name, &full(&l), k);
         // The file states the order the literature gives: no warning.
         assert!(l.warnings.is_empty(), "{name}: {:?}", l.warnings);
     }
@@ -250,8 +252,8 @@ fn rational_and_float_files_agree() {
         ),
     ];
     for (i, (exact, float)) in pairs.iter().enumerate() {
-        let e = write(&dir, &format!("e{i}.toml"), exact).algebra;
-        let f = write(&dir, &format!("f{i}.toml"), float).algebra;
+        let e = full(&write(&dir, &format!("e{i}.toml"), exact));
+        let f = full(&write(&dir, &format!("f{i}.toml"), float));
         assert_eq!(e.arithmetic, Arithmetic::Exact);
         assert_eq!(f.arithmetic, Arithmetic::Float);
         assert_eq!(
@@ -274,12 +276,8 @@ fn rational_and_float_files_agree() {
             "{exact}"
         );
         let close = |x: f64, y: f64| x == y || (x - y).abs() <= 1e-12 * x.abs().max(1e-300);
-        assert!(
-            close(e.rho_inf, f.rho_inf),
-            "{} vs {}",
-            e.rho_inf,
-            f.rho_inf
-        );
+        let (re, rf) = (e.rho_inf.unwrap(), f.rho_inf.unwrap());
+        assert!(close(re, rf), "{re} vs {rf}");
         let (pe, pf) = (
             e.principal_error_norm.unwrap(),
             f.principal_error_norm.unwrap(),
@@ -291,11 +289,11 @@ fn rational_and_float_files_agree() {
 #[test]
 fn exact_stability_functions() {
     // Radau IIA 2: R(z) = (1 + z/3)/(1 - 2z/3 + z^2/6) (Hairer & Wanner II, IV.5).
-    let a = file("radau2a2-exact.toml").algebra;
+    let a = full(&file("radau2a2-exact.toml"));
     assert_eq!(a.stability_numerator, ["1", "1/3"]);
     assert_eq!(a.stability_denominator, ["1", "-2/3", "1/6"]);
     // Lobatto IIIA 3: the (2,2) Pade approximant (1 + z/2 + z^2/12)/(1 - z/2 + z^2/12).
-    let a = file("lobatto3a3-exact.toml").algebra;
+    let a = full(&file("lobatto3a3-exact.toml"));
     assert_eq!(a.stability_numerator, ["1", "1/2", "1/12"]);
     assert_eq!(a.stability_denominator, ["1", "-1/2", "1/12"]);
     // RK4: the Taylor polynomial of e^z to degree 4.
@@ -317,10 +315,10 @@ fn a_stability_is_decided_on_the_boundary_cases() {
         let (t, u) = (frac(theta), Rational::ONE.checked_sub(frac(theta)).unwrap());
         let text =
             format!("a = [[0, 0], [\"{u}\", \"{t}\"]]\nb = [\"{u}\", \"{t}\"]\nc = [0, 1]\n");
-        let a = write(&dir, "theta.toml", &text).algebra;
+        let a = full(&write(&dir, "theta.toml", &text));
         assert_eq!(a.arithmetic, Arithmetic::Exact);
-        assert_eq!(a.a_stable, stable, "theta = {theta}: {a:?}");
-        assert_eq!(a.l_stable, theta == "1", "theta = {theta}");
+        assert_eq!(a.a_stable, Some(stable), "theta = {theta}: {a:?}");
+        assert_eq!(a.l_stable, Some(theta == "1"), "theta = {theta}");
     }
     // The stiffly accurate 2-stage SDIRK a = [[g, 0], [1 - g, g]], b = [1 - g, g] has
     // R = (1 + (1 - 2g) z)/(1 - g z)^2 and, by hand, |Q(iy)|^2 - |P(iy)|^2 =
@@ -338,10 +336,10 @@ fn a_stability_is_decided_on_the_boundary_cases() {
         let text = format!(
             "a = [[\"{gr}\", 0], [\"{om}\", \"{gr}\"]]\nb = [\"{om}\", \"{gr}\"]\nc = [\"{gr}\", 1]\n"
         );
-        let a = write(&dir, "sdirk.toml", &text).algebra;
+        let a = full(&write(&dir, "sdirk.toml", &text));
         assert_eq!(a.arithmetic, Arithmetic::Exact);
-        assert_eq!(a.a_stable, stable, "gamma = {g}: {a:?}");
-        assert_eq!(a.l_stable, stable, "gamma = {g}: R(inf) = 0");
+        assert_eq!(a.a_stable, Some(stable), "gamma = {g}: {a:?}");
+        assert_eq!(a.l_stable, Some(stable), "gamma = {g}: R(inf) = 0");
     }
 }
 
@@ -419,6 +417,36 @@ fn a_wrong_c_is_reported_and_run_as_written() {
     assert_eq!(r["claimed"], 1, "{r}");
     let p = r["x"]["order"].as_f64().unwrap();
     assert!((p - 1.0).abs() <= 0.15, "{p}");
+}
+
+#[test]
+fn a_mixed_tree_decides_the_order_when_c_is_not_a_1() {
+    // Heun's third-order A, b with c = (1, 1/3, 1/3): by hand, b c = 1/2, b c^2 = 1/3,
+    // b A c = 1/6 (every condition to order 3 written with c alone holds, and the autonomous
+    // ones do: A, b are Heun's), but the bushy tree with one time leaf and one state leaf
+    // gives b (A 1 .* c) = 1/6, not 1/3: order 2 for y' = f(t, y), 3 with c = A 1.
+    let l = file("heun3-shifted-c.toml");
+    assert_eq!(l.algebra.arithmetic, Arithmetic::Exact);
+    assert_eq!(l.algebra.c_inconsistent_rows, [0, 2]);
+    assert_eq!((l.algebra.order, l.algebra.order_autonomous), (2, Some(3)));
+    // Its error coefficients over the two-kind trees of order 3: only the mixed bushy tree
+    // (sigma 1) fails, by 1/6 - 1/3: the norm is 1/6.
+    let e = full(&l).principal_error_norm.unwrap();
+    assert!((e - 1.0 / 6.0).abs() < 1e-15, "{e}");
+    // On `forced` (a = -K x - D v + F cos(omega t)) the mixed elementary differential
+    // f_ty(f, 1) vanishes (the time enters additively), so the measured order there is 3:
+    // above the general order 2, at the autonomous 3.
+    let path = format!(
+        "tableau:{}/cases/tableaux/heun3-shifted-c.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let out = teq()
+        .args(["order", "-e", "forced", "-m", &path, "-f", "json"])
+        .assert()
+        .success();
+    let j: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    let p = j["results"][0]["x"]["order"].as_f64().unwrap();
+    assert!((p - 3.0).abs() <= 0.15, "{p}");
 }
 
 #[test]

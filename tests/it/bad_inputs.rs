@@ -260,7 +260,8 @@ cases! {
     methods_stray_positional: ["methods", "extra"] => USAGE, ["'extra'"];
     methods_bad_format: ["methods", "-f", "xml"] => USAGE, ["--format", "'xml'"];
     equations_bad_format: ["equations", "-f", "xml"] => USAGE, ["--format", "'xml'"];
-    methods_takes_no_methods_flag: ["methods", "-m", "rk4"] => USAGE, ["-m"];
+    methods_reports_the_algebra_of_methods: ["methods", "-m", "rk4"] => OK, [];
+    methods_unknown_method: ["methods", "-m", "rk5"] => USAGE, ["'rk5'", "rk4"];
     equations_takes_no_equation_flag: ["equations", "-e", "spring"] => USAGE, ["-e"];
     sweep_bad_spacing: ["sweep", "--spacing", "cubic"] => USAGE, ["--spacing", "'cubic'"];
     sweep_missing_value: ["sweep", "-m"] => USAGE, ["--methods"];
@@ -426,7 +427,7 @@ cases! {
     tableau_too_few_rows: ["limits", "-m", "tableau:@/t_rows.toml", "-e", "damping"] => USAGE, ["t_rows.toml"];
     tableau_b_length: ["limits", "-m", "tableau:@/t_blen.toml", "-e", "damping"] => USAGE, ["t_blen.toml"];
     tableau_c_length: ["limits", "-m", "tableau:@/t_clen.toml", "-e", "damping"] => USAGE, ["t_clen.toml"];
-    tableau_string_entry: ["limits", "-m", "tableau:@/t_string.toml", "-e", "damping"] => USAGE, ["t_string.toml", "line 1", "\"x\""];
+    tableau_string_entry: ["limits", "-m", "tableau:@/t_string.toml", "-e", "damping"] => USAGE, ["t_string.toml", "a[0][1]", "'x'", "\"1/6\""];
     tableau_nan_entry: ["limits", "-m", "tableau:@/t_nan.toml", "-e", "damping"] => USAGE, ["t_nan.toml", "a[1][0]"];
     tableau_inf_weight: ["limits", "-m", "tableau:@/t_inf.toml", "-e", "damping"] => USAGE, ["t_inf.toml", "b[0]"];
     tableau_negative_inf_node: ["limits", "-m", "tableau:@/t_cinf.toml", "-e", "damping"] => USAGE, ["t_cinf.toml", "c[1]"];
@@ -447,7 +448,8 @@ cases! {
     tableau_rows_do_not_sum_to_c: ["limits", "-m", "tableau:@/t_rowsum.toml", "-e", "damping"] => OK, ["warning", "t_rowsum.toml", "c[1]"];
     tableau_huge_entry: ["sweep", "-m", "tableau:@/t_huge_entry.toml", "-e", "damping"] => RUN_OR_BUDGET, [];
     tableau_json_syntax: ["limits", "-m", "tableau:@/t_syntax.json", "-e", "damping"] => USAGE, ["t_syntax.json", "line 2"];
-    tableau_json_string_entry: ["limits", "-m", "tableau:@/t_str.json", "-e", "damping"] => USAGE, ["t_str.json", "line 1"];
+    tableau_json_string_entry: ["limits", "-m", "tableau:@/t_str.json", "-e", "damping"] => USAGE, ["t_str.json", "c[1]", "'one'"];
+    tableau_json_fraction_entry: ["limits", "-m", "tableau:@/t_frac.json", "-e", "damping"] => OK, [];
     tableau_json_out_of_range: ["limits", "-m", "tableau:@/t_big.json", "-e", "damping"] => USAGE, ["t_big.json"];
     tableau_json_array: ["limits", "-m", "tableau:@/t_array.json", "-e", "damping"] => USAGE, ["t_array.json"];
     tableau_json_in_toml_file: ["limits", "-m", "tableau:@/t_json_as.toml", "-e", "damping"] => USAGE, ["t_json_as.toml", "line 1"];
@@ -1048,7 +1050,8 @@ fn write_fixtures(d: &Path) {
         ("t_flat.toml", "a = [0,1]\nb = [0.5,0.5]\nc = [0,1]\n".into()),
         ("t_scalar_b.toml", "a = [[1]]\nb = 1\nc = [1]\n".into()),
         ("t_syntax.json", "{\"a\": [[0,0],[1,0]], \"b\": [0.5,0.5], \"c\": [0,1]\n".into()),
-        ("t_str.json", "{\"a\": [[0,0],[1,0]], \"b\": [0.5,0.5], \"c\": [0,\"1\"]}\n".into()),
+        ("t_str.json", "{\"a\": [[0,0],[1,0]], \"b\": [0.5,0.5], \"c\": [0,\"one\"]}\n".into()),
+        ("t_frac.json", "{\"a\": [[0,0],[1,0]], \"b\": [\"1/2\",0.5], \"c\": [0,\"1\"]}\n".into()),
         ("t_big.json", "{\"a\": [[0,0],[1,0]], \"b\": [0.5,0.5], \"c\": [0,1e999]}\n".into()),
         ("t_array.json", "[1,2,3]\n".into()),
         ("t_json_as.toml", "{\"a\": [[0,0],[1,0]], \"b\": [0.5,0.5], \"c\": [0,1]}\n".into()),
