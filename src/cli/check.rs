@@ -42,7 +42,7 @@ Case files hold [[case]] tables:
   [[case]]
   name = \"slide 22: symplectic Euler on a spring: stable for dt < 2/sqrt(K)\"
   method = \"symplectic-euler\"   # a name, or tableau:PATH (relative to the case file)
-  equation = \"spring\"           # not needed for check = \"ssp\" or \"k-max\"
+  equation = \"spring\"           # not needed for ssp, k-max and the algebraic checks
   k = 1e8                         # any equation parameter: lambda (a number or a string
                                   # such as \"-1+2i\"), g, k, d, c, x0, v0 (arrays for systems),
                                   # jacobian, mass, stiffness, damping (inline or a .csv/.mtx
@@ -50,13 +50,18 @@ Case files hold [[case]] tables:
                                   # beta, gamma (Newmark)
   check = \"stability\"           # stability, stability-dt, monotonicity, simulated-stability,
                                   # simulated-monotonicity, order-x, order-v, ssp, rho-inf,
-                                  # substeps-per-frame, k-max
+                                  # substeps-per-frame, k-max; of a tableau alone:
+                                  # algebraic-order, algebraic-order-autonomous,
+                                  # stage-order, c-consistent, a-stable, l-stable,
+                                  # principal-error-norm
   expect = 2.0                    # a number, or never, unconditional, not-applicable
-                                  # (limits), exact, floor (orders), none; the TOML number
-                                  # inf means unconditional (or an infinite coefficient)
+                                  # (limits), exact, floor (orders), none, true, false;
+                                  # the TOML number inf means unconditional (or an
+                                  # infinite coefficient)
   tol = 1e-8                      # finite, >= 0: relative for limits, ssp and k-max
                                   # (default 1e-8; 1e-2 simulated), absolute for orders (0.2)
-                                  # and rho-inf (1e-6), exact for substeps
+                                  # and rho-inf (1e-6), exact for substeps and algebraic
+                                  # orders
   t_end = 10.0                    # order studies: the end time (default 10 / rate)
   fps = 60                        # substeps-per-frame: frame rate, and the scene's
                                   # amplitude_loss_per_second, period_error, no_overshoot
