@@ -256,10 +256,22 @@ pub fn order_varied(
         .iter()
         .flat_map(|m| (0..eqs.len()).map(move |k| (m, k)))
         .collect();
+    // Under stiffness a Runge-Kutta method's order can fall to its stage order: shown beside.
+    let stage: Vec<Option<u32>> = methods
+        .iter()
+        .map(|m| {
+            m.tableau()
+                .map(|t| crate::methods::algebra::orders(t).stage_order)
+        })
+        .collect();
     let results = rows
         .par_iter()
         .map(|&(m, k)| {
             let mut r = order_one(m, &eqs[k], t_end, counts)?;
+            r.stage_order = methods
+                .iter()
+                .position(|x| std::ptr::eq(x, m))
+                .and_then(|i| stage[i]);
             r.parameter = Some(Varied {
                 name: name.to_string(),
                 value: values[k],
