@@ -812,7 +812,7 @@ impl<'a> Analyzer<'a> {
             ) else {
                 continue;
             };
-            let r = if m1.eigenvalues.len() == 3 {
+            let r = if m1.eigenvalues.len() >= 3 {
                 let mut r = [0.0; 3];
                 for (ri, s) in r.iter_mut().zip(RHO_INF_SPURIOUS_SCALED) {
                     let Some(m) = spectral::mode_map_scaled(self.method, &kind, s * f)? else {

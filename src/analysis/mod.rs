@@ -3,6 +3,7 @@
 pub mod advise;
 pub mod baseline;
 pub mod budget;
+pub mod charpoly;
 pub mod check;
 pub mod figures;
 pub mod fullmap;

@@ -33,6 +33,7 @@
 use nalgebra::Complex;
 use serde::Serialize;
 
+use super::charpoly;
 use crate::equations::{Equation, ModeKind};
 use crate::error::Result;
 use crate::methods::{Counts, Method, StepError, Stepper};
@@ -313,6 +314,11 @@ pub fn mode_map_scaled(method: &Method, mode: &ModeKind, s: f64) -> Result<Optio
     let ModeKind::Second { d, .. } = unit else {
         return mode_map(method, mode, s);
     };
+    if method.history() > 0 {
+        // A multistep map has no predictor `x0 + h v0 + h^2 a0` of a carried acceleration:
+        // its entries lose no more than `u s` in the unit basis, which resolves it.
+        return mode_map(method, mode, s);
+    }
     let eq = unit.equation();
     with_equation!(&eq, e => {
         let st = method.stepper::<_, Dd>(e)?;
@@ -414,11 +420,14 @@ pub fn analyze<T: Real>(
     neutral: bool,
     explicit: bool,
 ) -> ModeMap {
-    if a.iter().any(|v| !v.is_finite()) || m == 0 || m > 3 {
+    if a.iter().any(|v| !v.is_finite()) || m == 0 || m > 4 || (m == 4 && cached != 0) {
         return ModeMap::unbounded();
     }
     let alpha = a.iter().fold(1.0f64, |mx, v| mx.max(v.to_f64().abs()));
     let e = entry_rounding(T::EPS, s, alpha, explicit);
+    if m == 4 {
+        return full_quartic(a, e, alpha, neutral);
+    }
     let p = m - cached.min(m - 1);
     if p == 1 {
         // One physical eigenvalue: the trace (the others are the carried zeros).
@@ -521,6 +530,103 @@ fn full_cubic<T: Real>(a: &[T], e: f64, alpha: f64, neutral: bool) -> ModeMap {
     out.radius = pair_radius.max(rf);
     out.decaying_radius = if neutral { pair_radius } else { out.radius };
     out
+}
+
+/// Eigenvalues and structure of a 4 x 4 map that carries nothing: a two-step method's map of
+/// a mode on `(y(n), y(n-1))`, with two roots at each Jacobian eigenvalue (the principal and
+/// the spurious one). The roots of its characteristic polynomial are refined in the probe's
+/// number type ([`charpoly::roots`]); each moves by at most the polynomial's rounding over its
+/// slope (the square root of it at a double root). Listed by decreasing modulus, a complex
+/// pair with its positive imaginary part first, so that the oscillating eigenvalue
+/// ([`ModeMap::oscillating`]) is the principal one (the larger root of each Jacobian
+/// eigenvalue: BDF2's `(2 + sqrt(1 + 2z)) / (3 - 2z)` has `|2 + w| >= |2 - w|` for
+/// `Re w >= 0`). A neutral mode's position eigenvalue is exactly 1: the root nearest 1 is
+/// taken as 1 and left out of the decaying radius. A double root on the unit circle is
+/// called defective (a two-step map of a Jordan block of `J` at 0 is one, as the exact flow).
+fn full_quartic<T: Real>(a: &[T], e: f64, alpha: f64, neutral: bool) -> ModeMap {
+    let Some((_, mut r)) = super::charpoly::roots(a, 4) else {
+        return ModeMap::unbounded();
+    };
+    let rf = r
+        .iter()
+        .map(|z| z.re.to_f64().hypot(z.im.to_f64()))
+        .fold(0.0f64, f64::max);
+    let poly_err = 36.0 * alpha * alpha * e * (1.0 + rf).powi(4);
+    let tol_of = |z: &charpoly::Root<T>| poly_err / z.slope.max(poly_err.sqrt());
+    let one_at = if neutral {
+        r.iter()
+            .enumerate()
+            .min_by(|p, q| {
+                let d = |z: &charpoly::Root<T>| (z.re.to_f64() - 1.0).hypot(z.im.to_f64());
+                d(p.1).total_cmp(&d(q.1))
+            })
+            .map(|(i, _)| i)
+    } else {
+        None
+    };
+    if let Some(i) = one_at {
+        r[i].re = T::one();
+        r[i].im = T::zero();
+    }
+    // A pair within rounding of the real axis is real (a double root split by rounding).
+    let mut real = true;
+    for z in r.iter_mut() {
+        if z.im.to_f64().abs() <= 4.0 * tol_of(z) {
+            z.im = T::zero();
+        } else {
+            real = false;
+        }
+    }
+    let modulus2 = |z: &charpoly::Root<T>| z.re * z.re + z.im * z.im;
+    let mut order: Vec<usize> = (0..4).collect();
+    order.sort_by(|&i, &j| {
+        let (mi, mj) = (modulus2(&r[i]).to_f64(), modulus2(&r[j]).to_f64());
+        mj.total_cmp(&mi)
+            .then(r[j].im.to_f64().total_cmp(&r[i].im.to_f64()))
+    });
+    let tol = r.iter().map(tol_of).fold(0.0f64, f64::max);
+    let mut excess = f64::NEG_INFINITY;
+    let (mut radius, mut decaying) = (0.0f64, 0.0f64);
+    let mut eigenvalues = Vec::with_capacity(4);
+    for &i in &order {
+        let z = &r[i];
+        let m2 = modulus2(z);
+        excess = excess.max(((m2 - T::one()) / (m2.sqrt() + T::one())).to_f64());
+        let w = Complex::new(z.re.to_f64(), z.im.to_f64());
+        radius = radius.max(w.norm());
+        if one_at != Some(i) {
+            decaying = decaying.max(w.norm());
+        }
+        eigenvalues.push(w);
+    }
+    // Two roots on the unit circle within their rounding of each other: a Jordan block.
+    let mut double = false;
+    let mut defective = false;
+    for p in 0..4 {
+        for q in p + 1..4 {
+            let gap = (eigenvalues[p] - eigenvalues[q]).norm();
+            if gap <= 2.0 * (tol_of(&r[order[p]]) + tol_of(&r[order[q]])) {
+                double = true;
+                defective |= (eigenvalues[p].norm() - 1.0).abs() <= tol.max(1e-12);
+            }
+        }
+    }
+    let oscillating = order
+        .iter()
+        .find(|&&i| r[i].im.to_f64() > 0.0)
+        .map(|&i| (modulus2(&r[i]) - T::one()).to_f64());
+    ModeMap {
+        eigenvalues,
+        radius,
+        excess,
+        decaying_radius: decaying,
+        real,
+        double,
+        defective,
+        tol,
+        modulus2_minus_1: oscillating,
+        unresolved: tol > RESOLVED,
+    }
 }
 
 /// A real root of `mu^3 - c1 mu^2 + c2 mu - c3` in `f64` (Cardano; of the three real roots,

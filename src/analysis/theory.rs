@@ -65,11 +65,15 @@ pub fn map(method: &Method, mode: &ModeKind, s: f64) -> Option<ModeMap> {
         let m = alpha_matrix(p.coefficients::<Dd>(), k, d, s)?;
         return Some(analyze(&m, 3, 0, s, unit.neutral(), false));
     }
+    if method.history() == 1 {
+        let m = bdf2_matrix(k, d, s)?;
+        return Some(analyze(&m, 4, 0, s, unit.neutral(), false));
+    }
     let m: [[Dd; 2]; 2] = match method.scheme {
         Scheme::Partitioned(kind) => partitioned_matrix(kind, k, d, s),
         Scheme::ImplicitCompromise => compromise_matrix(k, d, s),
         Scheme::Newmark { beta, gamma } => newmark_matrix(beta, gamma, k, d, s)?,
-        Scheme::RungeKutta { .. } | Scheme::Alpha(_) => return None,
+        Scheme::RungeKutta { .. } | Scheme::Alpha(_) | Scheme::Bdf2 => return None,
     };
     let flat = [m[0][0], m[0][1], m[1][0], m[1][1]];
     // The partitioned schemes are explicit; the compromise and Newmark solve.
@@ -213,6 +217,29 @@ pub fn alpha_matrix(c: [Dd; 4], k: f64, d: f64, h: f64) -> Option<[Dd; 9]> {
         ra[1],
         ra[2],
     ])
+}
+
+/// BDF2's one-step matrix on `(x(n), v(n), x(n-1), v(n-1))` for `a = -k x - d v`: with
+/// `S = I - (2h/3) J`, `J = [[0, 1], [-k, -d]]`, `y(n+1) = S^-1 (4 y(n) - y(n-1)) / 3`, so the
+/// map is `[[4/3 S^-1, -1/3 S^-1], [I, 0]]`. Row-major, in double-double.
+pub fn bdf2_matrix(k: f64, d: f64, h: f64) -> Option<[Dd; 16]> {
+    let (k, d, one) = (dd(k), dd(d), Dd::one());
+    let c = dd(2.0) * dd(h) / dd(3.0);
+    let det = one + c * d + c * c * k;
+    if det.to_f64() == 0.0 {
+        return None;
+    }
+    let si = [[(one + c * d) / det, c / det], [-(c * k) / det, one / det]];
+    let (p, q) = (dd(4.0) / dd(3.0), -(one / dd(3.0)));
+    let mut m = [Dd::zero(); 16];
+    for i in 0..2 {
+        for j in 0..2 {
+            m[i * 4 + j] = p * si[i][j];
+            m[i * 4 + 2 + j] = q * si[i][j];
+        }
+        m[(2 + i) * 4 + i] = one;
+    }
+    Some(m)
 }
 
 /// rho_inf of the generalized-alpha family by the theory on a damper (`a = -d v`, K = 0): in

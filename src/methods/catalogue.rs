@@ -6,6 +6,7 @@ use std::path::Path;
 use serde::Serialize;
 
 use super::alpha::{self, AlphaFamily, AlphaParams};
+use super::bathe;
 use super::{FixedKind, Method, PartitionedKind, Scheme, Tableau, tableau};
 use crate::error::{Error, Result};
 
@@ -54,6 +55,8 @@ enum Takes {
     Newmark,
     /// A member of the generalized-alpha family ([`alpha::parse`]).
     Alpha(AlphaFamily),
+    /// The Bathe method's `gamma` ([`bathe::parse`]).
+    Bathe,
 }
 
 // Colours of the methods on figures. Okabe & Ito, "Color Universal Design" (2008), and Paul
@@ -81,6 +84,9 @@ const TOL_ORANGE: [u8; 3] = [0xEE, 0x77, 0x33];
 const TOL_VIBRANT_TEAL: [u8; 3] = [0x00, 0x99, 0x88];
 const TOL_VIBRANT_MAGENTA: [u8; 3] = [0xEE, 0x33, 0x77];
 const TOL_VIBRANT_BLUE: [u8; 3] = [0x00, 0x77, 0xBB];
+// The rest of Tol's vibrant set, for BDF2 and the Bathe method.
+const TOL_VIBRANT_CYAN: [u8; 3] = [0x33, 0xBB, 0xEE];
+const TOL_VIBRANT_RED: [u8; 3] = [0xCC, 0x33, 0x11];
 
 fn rk(tableau: Tableau, fixed: Option<FixedKind>) -> Scheme {
     Scheme::RungeKutta { tableau, fixed }
@@ -269,6 +275,22 @@ const ENTRIES: &[Entry] = &[
             )
         },
     },
+    Entry {
+        name: "bdf2",
+        aliases: &[],
+        colour: TOL_VIBRANT_CYAN,
+        takes: Takes::Nothing,
+        update: "(3 y(n+1) - 4 y(n) + y(n-1)) / (2h) = f(y(n+1)) on y = (x, v); the first step by the trapezoidal rule",
+        build: || (Scheme::Bdf2, 2, 2),
+    },
+    Entry {
+        name: "bathe",
+        aliases: &["bathe-2005"],
+        colour: TOL_VIBRANT_RED,
+        takes: Takes::Bathe,
+        update: "Bathe & Baig 2005: Y = y0 + gamma h/2 (f(y0) + f(Y)) (trapezoidal to t + gamma h); c1 y0 + c2 Y + c3 y1 = f(y1), c1 = (1 - gamma)/(gamma h), c2 = -1/((1 - gamma) gamma h), c3 = (2 - gamma)/((1 - gamma) h) (three-point backward Euler)",
+        build: || (rk(bathe::tableau(bathe::GAMMA_DEFAULT), None), 2, 2),
+    },
 ];
 
 /// The methods of the lecture notes (what `-m notes`, the default, stands for).
@@ -373,7 +395,7 @@ impl Method {
                 full,
                 format!(
                     "{} takes no parameters (newmark(beta=B,gamma=G), generalized-alpha, \
-                     hht-alpha and wbz-alpha do)",
+                     hht-alpha, wbz-alpha and bathe(gamma=G) do)",
                     entry.name
                 ),
             ));
@@ -389,6 +411,11 @@ impl Method {
                 printed
             }
             Takes::Newmark => newmark(&mut scheme, full, &params, opts, &mut order)?,
+            Takes::Bathe => {
+                let (gamma, printed) = bathe::parse(entry.name, full, &params)?;
+                scheme = rk(bathe::tableau(gamma), None);
+                printed
+            }
         };
         order_damped = order_damped.min(order);
         Ok(Method {

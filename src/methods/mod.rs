@@ -7,6 +7,8 @@
 //! are a handful of update formulas. The analysis never matches on a method's name.
 
 mod alpha;
+mod bathe;
+mod bdf2;
 mod catalogue;
 mod explicit;
 mod implicit;
@@ -14,6 +16,7 @@ mod partitioned;
 pub mod tableau;
 
 pub use alpha::{AlphaFamily, AlphaParams, GeneralizedAlpha};
+pub use bdf2::Bdf2;
 pub use catalogue::{
     Family, MethodInfo, MethodOptions, NOTES_METHODS, all_names, catalogue, expand_list,
     figure_colour, is_catalogue_name, split_list,
@@ -163,6 +166,8 @@ pub enum Scheme {
     },
     /// The generalized-alpha family (Chung & Hulbert 1993; HHT, WBZ).
     Alpha(AlphaParams),
+    /// The two-step backward differentiation formula, started by the trapezoidal rule.
+    Bdf2,
 }
 
 /// The built-in explicit tableaux with compile-time steppers.
@@ -206,7 +211,7 @@ impl Method {
             Scheme::Partitioned(_) => false,
             Scheme::ImplicitCompromise => true,
             Scheme::Newmark { beta, gamma } => *beta != 0.0 || *gamma != 0.0,
-            Scheme::Alpha(_) => true,
+            Scheme::Alpha(_) | Scheme::Bdf2 => true,
         }
     }
 
@@ -235,12 +240,23 @@ impl Method {
     }
 
     /// Force evaluations the method spends starting a run: one for a scheme that carries the
-    /// acceleration (or a staggered velocity) from `M a0 = f(x0, v0)`, none otherwise.
+    /// acceleration (or a staggered velocity) from `M a0 = f(x0, v0)`, and for BDF2's
+    /// trapezoidal first step (its `a0`); none otherwise.
     pub fn start_force_evals(&self) -> u64 {
         match self.scheme {
             Scheme::Newmark { .. }
             | Scheme::Alpha(_)
+            | Scheme::Bdf2
             | Scheme::Partitioned(PartitionedKind::Staggered) => 1,
+            _ => 0,
+        }
+    }
+
+    /// Past states the method's one-step map carries beside the current one (its internal
+    /// state is `[y(n); y(n-1); ...]`): 1 for a two-step method, 0 for the one-step methods.
+    pub fn history(&self) -> usize {
+        match self.scheme {
+            Scheme::Bdf2 => 1,
             _ => 0,
         }
     }
@@ -301,6 +317,7 @@ impl Method {
             }
             Scheme::Newmark { beta, gamma } => AnyStepper::Newmark(Newmark::new(*beta, *gamma, eq)),
             Scheme::Alpha(p) => AnyStepper::GeneralizedAlpha(GeneralizedAlpha::new(*p, eq)),
+            Scheme::Bdf2 => AnyStepper::Bdf2(Bdf2::new(eq)),
         })
     }
 }
@@ -323,6 +340,7 @@ pub enum AnyStepper<E: Equation, T: Real> {
     ImplicitCompromise(ImplicitCompromise<E, T>),
     Newmark(Newmark<E, T>),
     GeneralizedAlpha(GeneralizedAlpha<E, T>),
+    Bdf2(Bdf2<E, T>),
 }
 
 /// Binds `$s` to the concrete stepper inside an [`AnyStepper`] and evaluates `$body`.
@@ -345,6 +363,7 @@ macro_rules! with_stepper {
             $crate::methods::AnyStepper::ImplicitCompromise(mut $s) => $body,
             $crate::methods::AnyStepper::Newmark(mut $s) => $body,
             $crate::methods::AnyStepper::GeneralizedAlpha(mut $s) => $body,
+            $crate::methods::AnyStepper::Bdf2(mut $s) => $body,
         }
     };
 }

@@ -10,7 +10,7 @@ use super::teq;
 
 /// A double-double number `hi + lo` (Dekker; Knuth's two-sum, the fused two-product).
 #[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
-struct D(f64, f64);
+pub(super) struct D(pub(super) f64, pub(super) f64);
 
 fn two_sum(a: f64, b: f64) -> (f64, f64) {
     let s = a + b;
@@ -19,17 +19,17 @@ fn two_sum(a: f64, b: f64) -> (f64, f64) {
 }
 
 impl D {
-    fn n(v: f64) -> D {
+    pub(super) fn n(v: f64) -> D {
         D(v, 0.0)
     }
     fn norm(hi: f64, lo: f64) -> D {
         let s = hi + lo;
         D(s, lo - (s - hi))
     }
-    fn f(self) -> f64 {
+    pub(super) fn f(self) -> f64 {
         self.0 + self.1
     }
-    fn add(self, b: D) -> D {
+    pub(super) fn add(self, b: D) -> D {
         let (s, e) = two_sum(self.0, b.0);
         let (t, f) = two_sum(self.1, b.1);
         let (s, e) = {
@@ -39,18 +39,18 @@ impl D {
         };
         D::norm(s, e)
     }
-    fn neg(self) -> D {
+    pub(super) fn neg(self) -> D {
         D(-self.0, -self.1)
     }
-    fn sub(self, b: D) -> D {
+    pub(super) fn sub(self, b: D) -> D {
         self.add(b.neg())
     }
-    fn mul(self, b: D) -> D {
+    pub(super) fn mul(self, b: D) -> D {
         let p = self.0 * b.0;
         let e = self.0.mul_add(b.0, -p);
         D::norm(p, e + (self.0 * b.1 + self.1 * b.0))
     }
-    fn div(self, b: D) -> D {
+    pub(super) fn div(self, b: D) -> D {
         let q1 = self.0 / b.0;
         let r = self.sub(b.mul(D::n(q1)));
         let q2 = r.0 / b.0;
@@ -58,7 +58,7 @@ impl D {
         let q3 = r.0 / b.0;
         D::norm(q1, q2).add(D::n(q3))
     }
-    fn sqrt(self) -> D {
+    pub(super) fn sqrt(self) -> D {
         if self.0 <= 0.0 {
             return D::n(0.0);
         }
@@ -66,7 +66,7 @@ impl D {
         // One Newton step from the f64 root: x + (a - x^2) / (2x).
         x.add(self.sub(x.mul(x)).div(x.add(x)))
     }
-    fn abs(self) -> D {
+    pub(super) fn abs(self) -> D {
         if self.0 < 0.0 { self.neg() } else { self }
     }
 }

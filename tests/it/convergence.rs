@@ -122,6 +122,8 @@ fn exact_on_constant_acceleration_where_the_notes_say_so() {
         "hht-alpha",
         "wbz-alpha",
         "central-difference",
+        "bdf2",
+        "bathe",
     ];
     let first = [
         "forward-euler",

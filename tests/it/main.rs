@@ -9,6 +9,7 @@ mod alloc;
 mod alpha_methods;
 mod bad_inputs;
 mod baselines;
+mod bdf2_bathe;
 mod bounded;
 mod cli;
 mod conventions;

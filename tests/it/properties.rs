@@ -15,7 +15,7 @@ proptest! {
         k in 0.1f64..10.0,
         d in 0.0f64..3.0,
         h in 0.01f64..3.0,
-        z0 in proptest::collection::vec(-5.0f64..5.0, 3),
+        z0 in proptest::collection::vec(-5.0f64..5.0, 4),
     ) {
         let m = Method::from_name(all_names()[method], &MethodOptions::default()).unwrap();
         let eq = AnyEquation::from_name("oscillator", &Params { k: Some(k), d: Some(d), ..Params::default() }).unwrap();
