@@ -74,6 +74,12 @@ trap 'exit 130' INT TERM
 "$teq" plot amplification -m rk4,backward-euler,trapezoidal,symplectic-euler,implicit-compromise \
   -e system --stiffness docs/examples/cloth.mtx --rayleigh 0.2,0.001 \
   --title "the cloth of docs/examples: amplification of its slowest mode" -o "$out/cloth-amplification.png"
+# docs/methods.md: the structural-dynamics integrators side by side (Chung & Hulbert's figures
+# 1-3), out to the steps where each levels off at its rho_inf.
+"$teq" plot amplification -m "newmark,generalized-alpha(rho_inf=0.5),generalized-alpha(rho_inf=0.9),hht-alpha,wbz-alpha,bathe,bdf2" \
+  -e spring --dt 1e-2:1e4 \
+  --title "the integrators of structural dynamics on the spring: spectral radius, damping ratio, period error" \
+  -o "$out/amplification-structural.svg"
 # SVG versions of two figures, for papers.
 "$teq" plot amplification -m rk4,backward-euler,trapezoidal,symplectic-euler -e spring -o "$out/amplification-spring.svg"
 "$teq" plot region -m symplectic-euler,trapezoidal -o "$out/region-second-order.svg"

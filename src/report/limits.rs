@@ -49,6 +49,46 @@ pub struct LimitsRow {
     damping_limit_scaled: Option<f64>,
     #[serde(serialize_with = "num::opt")]
     ssp_coefficient: Option<f64>,
+    /// The overshoot at scaled dt 10, 100 and 1000 (`max |x_n|`, `max |v_n| / sqrt(K)` over
+    /// the first ten steps), empty for the methods without one.
+    #[serde(serialize_with = "num::opt")]
+    overshoot_x_10: Option<f64>,
+    #[serde(serialize_with = "num::opt")]
+    overshoot_v_10: Option<f64>,
+    #[serde(serialize_with = "num::opt")]
+    overshoot_x_100: Option<f64>,
+    #[serde(serialize_with = "num::opt")]
+    overshoot_v_100: Option<f64>,
+    #[serde(serialize_with = "num::opt")]
+    overshoot_x_1000: Option<f64>,
+    #[serde(serialize_with = "num::opt")]
+    overshoot_v_1000: Option<f64>,
+}
+
+/// The overshoot of `r` at scaled dt `s`: `(x, v)`.
+fn overshoot_at(r: &crate::analysis::limits::LimitsResult, s: f64) -> Option<(f64, f64)> {
+    r.overshoot
+        .as_ref()?
+        .iter()
+        .find(|o| o.scaled_dt == s)
+        .map(|o| (o.x, o.v))
+}
+
+/// The largest overshoot of `r` over its scaled steps: `(x, v)`.
+fn overshoot_max(r: &crate::analysis::limits::LimitsResult) -> Option<(f64, f64)> {
+    r.overshoot.as_ref().filter(|o| !o.is_empty()).map(|o| {
+        o.iter().fold((0.0f64, 0.0f64), |(x, v), p| {
+            // A step that could not be taken (NaN) shows as NaN.
+            let pick = |a: f64, b: f64| {
+                if b.is_nan() || a.is_nan() {
+                    f64::NAN
+                } else {
+                    a.max(b)
+                }
+            };
+            (pick(x, p.x), pick(v, p.v))
+        })
+    })
 }
 
 /// `conditional 2.785` / `unconditional` / `never`.
@@ -102,6 +142,12 @@ impl Report for LimitsReport {
                     amplitude_per_period: d.and_then(|d| d.amplitude_per_period),
                     damping_limit_scaled: d.and_then(|d| d.limit_scaled),
                     ssp_coefficient: r.ssp_coefficient,
+                    overshoot_x_10: overshoot_at(r, 10.0).map(|o| o.0),
+                    overshoot_v_10: overshoot_at(r, 10.0).map(|o| o.1),
+                    overshoot_x_100: overshoot_at(r, 100.0).map(|o| o.0),
+                    overshoot_v_100: overshoot_at(r, 100.0).map(|o| o.1),
+                    overshoot_x_1000: overshoot_at(r, 1000.0).map(|o| o.0),
+                    overshoot_v_1000: overshoot_at(r, 1000.0).map(|o| o.1),
                 }
             })
             .collect()
@@ -123,9 +169,13 @@ impl Report for LimitsReport {
             "period err",
             "amp/period",
             "amp limit",
+            "overshoot x",
+            "overshoot v",
         ])
         // A repeated header drops its last column first (the monotone's simulated and theory).
         .drop_first(&[
+            "overshoot v",
+            "overshoot x",
             "C*FE",
             "amp/period",
             "period err",
@@ -172,6 +222,8 @@ impl Report for LimitsReport {
                 human_opt(d.and_then(|d| d.period_error)),
                 human_opt(d.and_then(|d| d.amplitude_per_period)),
                 human_opt(d.and_then(|d| d.limit_scaled)),
+                human_opt(overshoot_max(r).map(|o| o.0)),
+                human_opt(overshoot_max(r).map(|o| o.1)),
             ]);
         }
         for r in &self.results {
@@ -183,6 +235,11 @@ impl Report for LimitsReport {
                     t.notes.push(format!("{}, {what}: {n}", r.method));
                 }
             }
+        }
+        if self.results.iter().any(|r| r.overshoot.is_some()) {
+            t.notes.push(
+                "overshoot x, v: the largest max |x_n|, max |v_n|/sqrt(K) of 10 steps from x0 = 1, v0 = 0 on the undamped spring at scaled dt 10, 100, 1000 (exact: <= 1)".into(),
+            );
         }
         if let Some(d) = self.results.iter().find_map(|r| r.damping.as_ref()) {
             t.notes.push(format!(

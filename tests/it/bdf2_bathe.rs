@@ -360,3 +360,45 @@ fn names_read_back_and_the_alias_resolves() {
         .collect();
     assert_eq!(names, ["bathe", "bathe(gamma=0.4)", "bdf2"]);
 }
+
+#[test]
+fn limits_shows_the_overshoot_in_its_table_and_csv() {
+    let json = run(&["limits", "-e", "spring", "-m", "bdf2,rk4", "-f", "json"]);
+    let o = json["results"][0]["overshoot"].as_array().unwrap().clone();
+    let out = teq()
+        .args(["limits", "-e", "spring", "-m", "bdf2,rk4", "-f", "csv"])
+        .assert()
+        .success();
+    let csv = String::from_utf8_lossy(&out.get_output().stdout).to_string();
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let bdf2: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rk4: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for (i, s) in ["10", "100", "1000"].into_iter().enumerate() {
+        for q in ["x", "v"] {
+            let col = head
+                .iter()
+                .position(|h| *h == format!("overshoot_{q}_{s}"))
+                .unwrap_or_else(|| panic!("no overshoot_{q}_{s} in {head:?}"));
+            let got: f64 = bdf2[col].parse().unwrap();
+            assert_eq!(Some(got), o[i][q].as_f64(), "overshoot_{q}_{s}");
+            assert_eq!(rk4[col], "", "rk4 has no overshoot");
+        }
+    }
+    // The table (piped: every column) shows the largest over the three steps.
+    let out = teq()
+        .args(["limits", "-e", "spring", "-m", "bdf2"])
+        .assert()
+        .success();
+    let text = String::from_utf8_lossy(&out.get_output().stdout).to_string();
+    assert!(
+        text.contains("overshoot x") && text.contains("overshoot v"),
+        "{text}"
+    );
+    let xmax = o
+        .iter()
+        .map(|p| p["x"].as_f64().unwrap())
+        .fold(0.0, f64::max);
+    assert!((xmax - 0.9999920000319998).abs() < 1e-12, "{xmax}");
+    assert!(text.contains("1.000"), "{text}");
+}
