@@ -1010,7 +1010,10 @@ impl<'a> Analyzer<'a> {
             };
         let theory_rho_inf = rho_inf
             .and(self.method.alpha())
-            .and_then(|p| self.alpha_rho_inf_theory(p));
+            .and_then(|p| self.alpha_rho_inf_theory(p))
+            .or(rho_inf.and_then(|_| {
+                theory::multistep_rho_inf(self.method, self.modes().iter().map(|m| &m.kind))
+            }));
         if p == Property::Stability
             && let Some(a) = self.method.alpha()
         {

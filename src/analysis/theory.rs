@@ -242,6 +242,24 @@ pub fn bdf2_matrix(k: f64, d: f64, h: f64) -> Option<[Dd; 16]> {
     Some(m)
 }
 
+/// rho_inf of a two-step method (BDF2) by the theory, over the modes given: as `h -> infinity`
+/// the roots of `(3 - 2z) mu^2 - 4 mu + 1` at a nonzero Jacobian eigenvalue (`z = h lambda ->
+/// infinity`) both tend to 0, while a neutral mode's eigenvalue 0 keeps `(3 mu - 1)(mu - 1)`:
+/// the position's 1 and the spurious 1/3 at every step. None for the other methods.
+pub fn multistep_rho_inf<'a>(
+    method: &Method,
+    modes: impl IntoIterator<Item = &'a ModeKind>,
+) -> Option<f64> {
+    if method.history() != 1 {
+        return None;
+    }
+    modes
+        .into_iter()
+        .filter(|m| m.rate().is_some())
+        .map(|m| if m.neutral() { 1.0 / 3.0 } else { 0.0 })
+        .reduce(f64::max)
+}
+
 /// rho_inf of the generalized-alpha family by the theory on a damper (`a = -d v`, K = 0): in
 /// the limit `h -> infinity` the balance becomes `(1 - af) v1 + af v0 = 0` and Newmark's
 /// velocity update `g (h a1) = v1 - v0 - (1 - g) (h a0)`, so the limit map of `(v, h a)` is

@@ -201,6 +201,9 @@ fn rho_inf_is_zero_on_oscillating_modes() {
             assert_eq!(s["kind"], "unconditional", "{m} on {eq} d = {d}: {s}");
             let r = s["rho_inf"].as_f64().unwrap();
             assert!(r.abs() < 1e-6, "{m} on {eq} d = {d}: rho_inf {r}");
+            if m == "bdf2" {
+                assert_eq!(s["theory_rho_inf"].as_f64(), Some(0.0), "{m}: {s}");
+            }
         }
     }
 }
@@ -212,6 +215,10 @@ fn bdf2_keeps_its_spurious_root_one_third_on_a_damper() {
     let v = run(&["limits", "-e", "damping", "-m", "bdf2,bathe", "-f", "json"]);
     let r = |i: usize| v["results"][i]["stability"]["rho_inf"].as_f64().unwrap();
     assert!((r(0) - 1.0 / 3.0).abs() < 1e-9, "bdf2: {}", r(0));
+    let theory = v["results"][0]["stability"]["theory_rho_inf"]
+        .as_f64()
+        .unwrap();
+    assert!((theory - 1.0 / 3.0).abs() < 1e-15, "bdf2 theory: {theory}");
     assert!(r(1).abs() < 1e-6, "bathe: {}", r(1));
 }
 
