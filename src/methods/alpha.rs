@@ -117,6 +117,104 @@ fn hht<T: Real>(af: T) -> [T; 4] {
     [T::zero(), af, quarter * s * s, half + af]
 }
 
+/// The parameters a member's name may take, and how its errors describe them.
+fn takes(family: AlphaFamily) -> (&'static [&'static str], &'static str) {
+    match family {
+        AlphaFamily::Generalized => (
+            &["rho_inf", "alpha_m", "alpha_f", "beta", "gamma"],
+            "rho_inf (in [0, 1], default 0.8), or all four of alpha_m (in [-1, 1)), alpha_f \
+             (in [0, 1]), beta (>= 0) and gamma (>= 0)",
+        ),
+        AlphaFamily::Hht => (
+            &["rho_inf", "alpha"],
+            "rho_inf (in [1/2, 1], default 0.8), or alpha (in [-1/3, 0], HHT's own: alpha = \
+             -alpha_f)",
+        ),
+        AlphaFamily::Wbz => (&["rho_inf"], "rho_inf (in [0, 1], default 0.8)"),
+    }
+}
+
+/// A member's name as written (`full`), for the errors of its parameters.
+struct Named<'a> {
+    name: &'a str,
+    full: &'a str,
+    params: &'a [(String, f64)],
+}
+
+impl Named<'_> {
+    fn bad(&self, msg: String) -> Error {
+        Error::invalid("--methods", self.full, msg)
+    }
+
+    fn given(&self, k: &str) -> Option<f64> {
+        self.params.iter().find(|(q, _)| q == k).map(|p| p.1)
+    }
+
+    /// `v` when finite and in `[lo, hi]` (`[lo, hi)` when `hi_open`), else the error naming the
+    /// method, the parameter and its `range`.
+    fn in_range(
+        &self,
+        key: &str,
+        v: f64,
+        (lo, hi, hi_open): (f64, f64, bool),
+        range: &str,
+    ) -> Result<f64> {
+        let ok = v.is_finite() && v >= lo && if hi_open { v < hi } else { v <= hi };
+        if ok {
+            return Ok(v);
+        }
+        Err(self.bad(format!(
+            "{}'s {key} is in {range} (got {})",
+            self.name,
+            crate::num::Num(v)
+        )))
+    }
+
+    /// rho_inf, in `[lo, 1]`, or its default.
+    fn rho(&self, lo: f64, range: &str) -> Result<f64> {
+        match self.given("rho_inf") {
+            Some(v) => self.in_range("rho_inf", v, (lo, 1.0, false), range),
+            None => Ok(RHO_INF_DEFAULT),
+        }
+    }
+
+    /// The name teq prints for a member from rho_inf.
+    fn rho_name(&self, r: f64) -> String {
+        if r == RHO_INF_DEFAULT {
+            self.name.to_string()
+        } else {
+            format!("{}(rho_inf={})", self.name, crate::num::Num(r))
+        }
+    }
+
+    /// The four explicit parameters of generalized-alpha.
+    fn four(&self) -> Result<(AlphaParams, String)> {
+        let get = |k: &str, bounds: (f64, f64, bool), range: &str| {
+            self.in_range(k, self.given(k).unwrap_or(f64::NAN), bounds, range)
+        };
+        let am = get("alpha_m", (-1.0, 1.0, true), "[-1, 1)")?;
+        let af = get("alpha_f", (0.0, 1.0, false), "[0, 1]")?;
+        let b = get("beta", (0.0, f64::MAX, false), "[0, inf)")?;
+        let g = get("gamma", (0.0, f64::MAX, false), "[0, inf)")?;
+        let num = crate::num::Num;
+        let printed = format!(
+            "{}(alpha_m={},alpha_f={},beta={},gamma={})",
+            self.name,
+            num(am),
+            num(af),
+            num(b),
+            num(g)
+        );
+        let p = AlphaParams::Explicit {
+            alpha_m: am,
+            alpha_f: af,
+            beta: b,
+            gamma: g,
+        };
+        Ok((p, printed))
+    }
+}
+
 /// Read a member's parameters from the `(key, value)` pairs of its name (`full` is the name as
 /// written, for errors): the parameters, and the name teq prints for them (which reads back to
 /// the same method).
@@ -126,136 +224,52 @@ pub fn parse(
     full: &str,
     params: &[(String, f64)],
 ) -> Result<(AlphaParams, String)> {
-    let bad = |msg: String| Error::invalid("--methods", full, msg);
-    let given = |k: &str| params.iter().find(|(q, _)| q == k).map(|p| p.1);
-    let allowed: &[&str] = match family {
-        AlphaFamily::Generalized => &["rho_inf", "alpha_m", "alpha_f", "beta", "gamma"],
-        AlphaFamily::Hht => &["rho_inf", "alpha"],
-        AlphaFamily::Wbz => &["rho_inf"],
-    };
-    let described = match family {
-        AlphaFamily::Generalized => {
-            "rho_inf (in [0, 1], default 0.8), or all four of alpha_m (in [-1, 1)), alpha_f \
-             (in [0, 1]), beta (>= 0) and gamma (>= 0)"
-        }
-        AlphaFamily::Hht => {
-            "rho_inf (in [1/2, 1], default 0.8), or alpha (in [-1/3, 0], HHT's own: alpha = \
-             -alpha_f)"
-        }
-        AlphaFamily::Wbz => "rho_inf (in [0, 1], default 0.8)",
-    };
+    let n = Named { name, full, params };
+    let (allowed, described) = takes(family);
     if let Some((k, _)) = params.iter().find(|(k, _)| !allowed.contains(&k.as_str())) {
-        return Err(bad(format!(
+        return Err(n.bad(format!(
             "{name} has no parameter '{}'; its parameters are {described}",
             crate::text::value(k)
         )));
     }
-    let in_range = |key: &str, v: f64, lo: f64, hi: f64, hi_open: bool, range: &str| {
-        let ok = v.is_finite() && v >= lo && if hi_open { v < hi } else { v <= hi };
-        if ok {
-            Ok(v)
-        } else {
-            Err(bad(format!(
-                "{name}'s {key} is in {range} (got {})",
-                crate::num::Num(v)
-            )))
-        }
-    };
-    let rho = |lo: f64, range: &str| match given("rho_inf") {
-        Some(v) => in_range("rho_inf", v, lo, 1.0, false, range),
-        None => Ok(RHO_INF_DEFAULT),
-    };
-    let rho_name = |r: f64| {
-        if r == RHO_INF_DEFAULT {
-            name.to_string()
-        } else {
-            format!("{name}(rho_inf={})", crate::num::Num(r))
-        }
-    };
     Ok(match family {
         AlphaFamily::Generalized => {
             let four = ["alpha_m", "alpha_f", "beta", "gamma"];
-            let n_four = four.iter().filter(|k| given(k).is_some()).count();
-            if n_four == 0 {
-                let r = rho(0.0, "[0, 1]")?;
-                (AlphaParams::GeneralizedRho(r), rho_name(r))
-            } else if given("rho_inf").is_some() || n_four < 4 {
-                return Err(bad(format!(
-                    "{name} takes rho_inf, or all four of alpha_m, alpha_f, beta and gamma \
-                     (not some of them, nor both): its parameters are {described}"
-                )));
-            } else {
-                let am = in_range(
-                    "alpha_m",
-                    given("alpha_m").unwrap(),
-                    -1.0,
-                    1.0,
-                    true,
-                    "[-1, 1)",
-                )?;
-                let af = in_range(
-                    "alpha_f",
-                    given("alpha_f").unwrap(),
-                    0.0,
-                    1.0,
-                    false,
-                    "[0, 1]",
-                )?;
-                let b = in_range(
-                    "beta",
-                    given("beta").unwrap(),
-                    0.0,
-                    f64::MAX,
-                    false,
-                    "[0, inf)",
-                )?;
-                let g = in_range(
-                    "gamma",
-                    given("gamma").unwrap(),
-                    0.0,
-                    f64::MAX,
-                    false,
-                    "[0, inf)",
-                )?;
-                let num = crate::num::Num;
-                (
-                    AlphaParams::Explicit {
-                        alpha_m: am,
-                        alpha_f: af,
-                        beta: b,
-                        gamma: g,
-                    },
-                    format!(
-                        "{name}(alpha_m={},alpha_f={},beta={},gamma={})",
-                        num(am),
-                        num(af),
-                        num(b),
-                        num(g)
-                    ),
-                )
+            match four.iter().filter(|k| n.given(k).is_some()).count() {
+                0 => {
+                    let r = n.rho(0.0, "[0, 1]")?;
+                    (AlphaParams::GeneralizedRho(r), n.rho_name(r))
+                }
+                4 if n.given("rho_inf").is_none() => n.four()?,
+                _ => {
+                    return Err(n.bad(format!(
+                        "{name} takes rho_inf, or all four of alpha_m, alpha_f, beta and gamma \
+                         (not some of them, nor both): its parameters are {described}"
+                    )));
+                }
             }
         }
-        AlphaFamily::Hht => match given("alpha") {
-            Some(_) if given("rho_inf").is_some() => {
-                return Err(bad(format!(
+        AlphaFamily::Hht => match n.given("alpha") {
+            Some(_) if n.given("rho_inf").is_some() => {
+                return Err(n.bad(format!(
                     "{name} takes rho_inf or alpha, not both: its parameters are {described}"
                 )));
             }
             Some(a) => {
-                let a = in_range("alpha", a, -1.0 / 3.0, 0.0, false, "[-1/3, 0]")?;
+                let a = n.in_range("alpha", a, (-1.0 / 3.0, 0.0, false), "[-1/3, 0]")?;
                 (
                     AlphaParams::HhtAlpha(a),
                     format!("{name}(alpha={})", crate::num::Num(a)),
                 )
             }
             None => {
-                let r = rho(0.5, "[1/2, 1]")?;
-                (AlphaParams::HhtRho(r), rho_name(r))
+                let r = n.rho(0.5, "[1/2, 1]")?;
+                (AlphaParams::HhtRho(r), n.rho_name(r))
             }
         },
         AlphaFamily::Wbz => {
-            let r = rho(0.0, "[0, 1]")?;
-            (AlphaParams::WbzRho(r), rho_name(r))
+            let r = n.rho(0.0, "[0, 1]")?;
+            (AlphaParams::WbzRho(r), n.rho_name(r))
         }
     })
 }
