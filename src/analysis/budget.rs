@@ -44,6 +44,71 @@ fn unit_costs(eq: &AnyEquation) -> (f64, f64) {
     }
 }
 
+/// Estimated work of `steps` steps of size `dt` of `method` on `eq`, with the errors sampled by
+/// the default rule ([`sample_stride`]): [`run_work`] and the exact solution's work.
+pub fn run_work_at(method: &Method, eq: &AnyEquation, steps: u64, dt: f64) -> f64 {
+    let own = run_work(method, eq, steps);
+    let stride = sample_stride(steps, dt, DEFAULT_SAMPLES, own, |i| eq.exact_work(i));
+    own + exact_run_work(steps, stride, dt, |i| eq.exact_work(i))
+}
+
+/// Times at which the error against the exact solution is sampled by default: every
+/// `steps / 1000` steps (every step of a run of fewer than 2000), when the exact solution is
+/// cheap enough; a dear one is sampled less often ([`sample_stride`]).
+pub const DEFAULT_SAMPLES: u64 = 1000;
+
+/// The exact solution may take this share of a run's own work ([`sample_stride`]).
+pub const EXACT_SHARE: f64 = 0.1;
+
+/// ... or this much work, whichever is more (about 2 ms): an exact solution this cheap is
+/// sampled as often as asked (every step of a run of up to 2000 steps, by default).
+pub const EXACT_FREE: f64 = 1e6;
+
+/// The fewest samples of a run (the final step always among them), however dear its exact
+/// solution; a run with fewer steps samples every step.
+pub const MIN_SAMPLES: u64 = 32;
+
+/// Work of sampling the exact solution of a run of `steps` steps of size `dt` every `stride`
+/// steps (and at the final step), each sample costing `work(interval)` from the one before.
+pub fn exact_run_work(steps: u64, stride: u64, dt: f64, work: impl Fn(f64) -> f64) -> f64 {
+    let stride = stride.max(1);
+    let (full, rest) = (steps / stride, steps % stride);
+    let mut w = full as f64 * work(stride as f64 * dt);
+    if rest > 0 {
+        w += work(rest as f64 * dt);
+    }
+    w
+}
+
+/// The steps between samples of the error of a run of `steps` steps of size `dt`, whose own
+/// work is `own` and which asks for `wanted` samples: the stride `steps / wanted` (at least 1)
+/// when the exact solution's work at that stride, [`exact_run_work`] with `work(interval)` a
+/// sample, is within [`EXACT_SHARE`] of `own` or [`EXACT_FREE`]; otherwise the smallest stride
+/// that is, up to `steps / MIN_SAMPLES` (so at least [`MIN_SAMPLES`] samples, however dear).
+pub fn sample_stride(steps: u64, dt: f64, wanted: u64, own: f64, work: impl Fn(f64) -> f64) -> u64 {
+    let allowance = (EXACT_SHARE * own).max(EXACT_FREE);
+    let first = (steps / wanted.max(1)).max(1);
+    let last = (steps / MIN_SAMPLES).max(first);
+    let cost = |s: u64| exact_run_work(steps, s, dt, &work);
+    if cost(first) <= allowance {
+        return first;
+    }
+    if cost(last) > allowance {
+        return last;
+    }
+    // The smallest stride within the allowance (the work falls as the stride grows).
+    let (mut lo, mut hi) = (first, last);
+    while hi - lo > 1 {
+        let mid = lo + (hi - lo) / 2;
+        if cost(mid) <= allowance {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    hi
+}
+
 /// Estimated work of `steps` steps of `method` on `eq`.
 ///
 /// An explicit `s`-stage step is `s` evaluations plus `s^2 / 2` stage combinations. An
@@ -133,18 +198,18 @@ impl Budget {
         })
     }
 
-    /// Check the runs `(method, steps)` of a command, and the memory they need (see
-    /// [`check_memory`]).
+    /// Check the runs `(method, steps, dt)` of a command (with their exact solutions), and the
+    /// memory they need (see [`check_memory`]).
     pub fn check_runs<'a>(
         &self,
         what: &str,
         eq: &AnyEquation,
-        runs: impl IntoIterator<Item = (&'a Method, u64)>,
+        runs: impl IntoIterator<Item = (&'a Method, u64, f64)>,
     ) -> Result<()> {
         let (mut work, mut n) = (0.0, 0usize);
         let mut methods: Vec<&Method> = Vec::new();
-        for (m, steps) in runs {
-            work += run_work(m, eq, steps);
+        for (m, steps, dt) in runs {
+            work += run_work_at(m, eq, steps, dt);
             n += 1;
             if !methods.iter().any(|k| k.name == m.name) {
                 methods.push(m);

@@ -61,9 +61,8 @@ pub fn trajectories(
         .collect::<Result<Vec<_>>>()?;
     let mut exact = Recording::default();
     let n = 2000;
-    for i in 0..=n {
-        let t = t_end * i as f64 / n as f64;
-        let (x, v) = eq.exact(t);
+    let times: Vec<f64> = (0..=n).map(|i| t_end * i as f64 / n as f64).collect();
+    for (&t, (x, v)) in times.iter().zip(eq.exact_at(&times)) {
         exact.t.push(t);
         if eq.is_first_order() {
             exact.x.push(v);

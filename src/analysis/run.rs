@@ -42,9 +42,7 @@ pub const GROWTH_FLOOR: f64 = 1e-12;
 /// the step that produced it (see [`Equation::monitor_scale`]).
 pub const SIGN_ROUNDING: f64 = 64.0;
 
-/// Fewest times at which the error against the exact solution is sampled by default (every
-/// step when the run is shorter).
-pub const MIN_SAMPLES: u64 = 1000;
+pub use super::budget::DEFAULT_SAMPLES;
 
 /// Steps between overflow checks; a blow-up inside a block is replayed step by step from the
 /// block's start, so the reported step is exact.
@@ -55,8 +53,12 @@ const CHECK_EVERY: u64 = 256;
 pub struct RunPlan {
     pub dt: f64,
     pub steps: u64,
-    /// Fewest sample times (errors, amplitude, recording).
+    /// Sample times asked for (errors, amplitude, recording): a sample every `steps / samples`
+    /// steps, and at the final step.
     pub samples: u64,
+    /// The steps between samples, when [`run`] has bounded the exact solution's work (None:
+    /// from `samples`).
+    pub stride: Option<u64>,
     /// Keep the observed trajectory at the sample times.
     pub record: bool,
     /// Stop once the amplitude has decayed to [`DECAY_STOP`] (a stability run needs no more).
@@ -68,7 +70,8 @@ impl RunPlan {
         RunPlan {
             dt,
             steps,
-            samples: MIN_SAMPLES,
+            samples: DEFAULT_SAMPLES,
+            stride: None,
             record: false,
             stop_on_decay: false,
         }
@@ -193,6 +196,17 @@ fn amax(a: &[f64]) -> f64 {
 
 /// Run a method on an equation: the one dispatch from names to the monomorphized loop.
 pub fn run(method: &Method, eq: &AnyEquation, plan: &RunPlan) -> Result<RunRecord> {
+    let own = super::budget::run_work(method, eq, plan.steps);
+    let plan = &RunPlan {
+        stride: Some(super::budget::sample_stride(
+            plan.steps,
+            plan.dt,
+            plan.samples,
+            own,
+            |i| eq.exact_work(i),
+        )),
+        ..*plan
+    };
     with_equation!(eq, e => {
         let stepper = method.stepper::<_, f64>(e)?;
         let record = with_stepper!(stepper, s => integrate(e, &mut s, plan));
@@ -227,11 +241,16 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
     let mut z = stepper.new_state(eq);
     let mut checkpoint = z.clone();
     let monitor = eq.monitor();
-    let stride = (steps / plan.samples.max(1)).max(1);
+    let stride = plan.stride.unwrap_or(steps / plan.samples.max(1)).max(1);
+    // A stability probe (a run that stops on decay) reads only the run's own amplitude: it
+    // leaves out an exact solution that is advanced (whose work grows with the horizon).
+    let compare = !(plan.stop_on_decay && eq.exact_incremental());
 
     eq.initial(&mut xe, &mut ve);
     let a0 = eq.amplitude(&xe, &ve);
     let (overflow, floor) = bounds(eq, steps as f64 * h, &xe, &ve);
+    // The exact solution at step `ns`, advanced from sample to sample.
+    let (mut xs, mut vs, mut ns) = (xe.clone(), ve.clone(), 0u64);
     let mut out = RunRecord::start(plan, first_order, &xe, &ve, a0, counts);
 
     let timer = Instant::now();
@@ -293,7 +312,11 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
                     if replay && bad(&z) {
                         out.failure = Some(Failure::Overflow { step: m });
                         stepper.observe(&z, &mut x, &mut v);
-                        growth.overflowed(eq, m, h, (&x, &v), (&mut xe, &mut ve));
+                        if compare {
+                            xe.copy_from_slice(&xs);
+                            ve.copy_from_slice(&vs);
+                            growth.overflowed(eq, (ns, m), h, (&x, &v), (&mut xe, &mut ve));
+                        }
                         n = m;
                         break 'run;
                     }
@@ -321,7 +344,16 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
         }
         // A sample: errors against the exact solution at t_n = n h.
         stepper.observe(&z, &mut x, &mut v);
-        out.sample(eq, &mut growth, n, a0, (&x, &v), (&mut xe, &mut ve));
+        if compare {
+            eq.exact_advance(n as f64 * h, (n - ns) as f64 * h, &mut xs, &mut vs);
+        } else {
+            xs.fill(f64::NAN);
+            vs.fill(f64::NAN);
+        }
+        ns = n;
+        xe.copy_from_slice(&xs);
+        ve.copy_from_slice(&vs);
+        out.sample(eq, &mut growth, n, a0, (&x, &v), (&xe, &ve));
     }
     out.wall_s = timer.elapsed().as_secs_f64();
     let sign_changes = monitor.map(|_| signs.changes);
@@ -334,7 +366,9 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
 fn bounds<E: Equation>(eq: &E, t_end: f64, xe: &[f64], ve: &[f64]) -> (f64, f64) {
     let (nx, nv) = (eq.nx(), eq.nv());
     let mut scale = amax(xe).max(amax(ve));
-    {
+    // An advanced exact solution would pay for the whole horizon here: its initial size is
+    // the reference (the bounds are 1e150 and 1e-280 of it, far from any honest run).
+    if !eq.exact_incremental() {
         let (mut xt, mut vt) = (vec![0.0; nx], vec![0.0; nv]);
         eq.exact(t_end, &mut xt, &mut vt);
         scale = scale.max(amax(&xt)).max(amax(&vt));
@@ -375,18 +409,19 @@ struct Growth {
 
 impl Growth {
     /// The state `x`, `v` overflowed at step `m`: its growth against the exact solution (into
-    /// `xe`, `ve`), if its amplitude is still finite and positive.
+    /// `xe`, `ve`, which hold the exact state at step `ns` of the last sample), if its amplitude
+    /// is still finite and positive.
     fn overflowed<E: Equation>(
         &mut self,
         eq: &E,
-        m: u64,
+        (ns, m): (u64, u64),
         h: f64,
         (x, v): (&[f64], &[f64]),
         (xe, ve): (&mut [f64], &mut [f64]),
     ) {
         let a = eq.amplitude(x, v);
         if a.is_finite() && a > 0.0 {
-            eq.exact(m as f64 * h, xe, ve);
+            eq.exact_advance(m as f64 * h, (m - ns) as f64 * h, xe, ve);
             self.last = Some((m, a.ln() - eq.amplitude(xe, ve).ln()));
         }
     }
@@ -433,8 +468,8 @@ impl RunRecord {
         }
     }
 
-    /// A sample at step `n`: the errors of the observed `x`, `v` against the exact solution at
-    /// `t_n = n dt` (into `xe`, `ve`), the scale, the amplitude's growth, and the recording.
+    /// A sample at step `n`: the errors of the observed `x`, `v` against the exact solution
+    /// `xe`, `ve` at `t_n = n dt`, the scale, the amplitude's growth, and the recording.
     fn sample<E: Equation>(
         &mut self,
         eq: &E,
@@ -442,12 +477,11 @@ impl RunRecord {
         n: u64,
         a0: f64,
         (x, v): (&[f64], &[f64]),
-        (xe, ve): (&mut [f64], &mut [f64]),
+        (xe, ve): (&[f64], &[f64]),
     ) {
         let (h, steps, first_order) = (self.dt, self.steps, eq.nx() == 0);
         let out = self;
         let t = n as f64 * h;
-        eq.exact(t, xe, ve);
         let (ex, ev) = if first_order {
             (norm_diff(v, ve), 0.0)
         } else {

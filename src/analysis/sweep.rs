@@ -269,7 +269,7 @@ pub fn sweep(
     };
     let work = |k: usize| {
         let (m, dt) = (&methods[k / grid.len()], grid[k % grid.len()]);
-        super::budget::run_work(m, eq, steps_for(t_end, dt).unwrap_or(u64::MAX))
+        super::budget::run_work_at(m, eq, steps_for(t_end, dt).unwrap_or(u64::MAX), dt)
     };
     let threads = rayon::current_num_threads();
     let mut start = 0;

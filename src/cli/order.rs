@@ -60,7 +60,14 @@ pub fn report(a: &OrderArgs) -> anyhow::Result<crate::analysis::order::OrderRepo
         .into());
     }
     let counts = step_counts(t_end, min, max, a.points)?;
-    super::sweep::check_budget("this order study", &a.budget, &methods, &equation, &counts)?;
+    super::sweep::check_budget(
+        "this order study",
+        &a.budget,
+        &methods,
+        &equation,
+        &counts,
+        t_end,
+    )?;
     let mut report = order(&methods, &equation, t_end, &counts)?;
     report.command = super::command_line();
     Ok(report)

@@ -584,7 +584,7 @@ fn work_figure(
     let estimate: f64 = methods
         .iter()
         .flat_map(|m| steps.iter().map(move |&n| (m, n)))
-        .map(|(m, n)| crate::analysis::budget::run_work(m, equation, n))
+        .map(|(m, n)| crate::analysis::budget::run_work_at(m, equation, n, t_end / n.max(1) as f64))
         .sum();
     Budget::default().check("this figure", passes * estimate, runs)?;
     if !a.no_timings && runs > super::work::TIMED_RUNS_MAX {

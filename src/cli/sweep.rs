@@ -82,14 +82,16 @@ pub fn check_budget(
     methods: &[Method],
     eq: &AnyEquation,
     steps: &[u64],
+    t_end: f64,
 ) -> crate::Result<()> {
     let budget = budget.resolve()?;
+    let dt = |n: u64| t_end / n.max(1) as f64;
     budget.check_runs(
         what,
         eq,
         methods
             .iter()
-            .flat_map(|m| steps.iter().map(move |&n| (m, n))),
+            .flat_map(|m| steps.iter().map(move |&n| (m, n, dt(n)))),
     )?;
     // A sweep's rows are judged by the one-step map of each mode (a linear, bounded equation):
     // a probe each, which for a many-stage implicit tableau costs more than the run.
@@ -97,7 +99,7 @@ pub fn check_budget(
         let (mut work, mut runs) = (0.0, 0usize);
         for m in methods {
             for &n in steps {
-                work += crate::analysis::budget::run_work(m, eq, n)
+                work += crate::analysis::budget::run_work_at(m, eq, n, dt(n))
                     + eq.dof().max(1) as f64 * crate::analysis::budget::probe_work(m, true);
                 runs += 1;
             }
@@ -114,7 +116,7 @@ pub fn run(a: SweepArgs) -> anyhow::Result<ExitCode> {
     let t_end = a.time.resolve(&equation)?;
     let dts = grid.values();
     let steps = step_counts(t_end, &dts)?;
-    check_budget("this sweep", &a.budget, &methods, &equation, &steps)?;
+    check_budget("this sweep", &a.budget, &methods, &equation, &steps, t_end)?;
     for m in &methods {
         m.applies_to(&equation)?;
     }

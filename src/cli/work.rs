@@ -90,7 +90,9 @@ pub fn run(a: WorkArgs) -> anyhow::Result<ExitCode> {
     let work_estimate: f64 = methods
         .iter()
         .flat_map(|m| steps.iter().map(move |&n| (m, n)))
-        .map(|(m, n)| crate::analysis::budget::run_work(m, &equation, n))
+        .map(|(m, n)| {
+            crate::analysis::budget::run_work_at(m, &equation, n, t_end / n.max(1) as f64)
+        })
         .sum();
     let refs: Vec<&crate::methods::Method> = methods.iter().collect();
     crate::analysis::budget::check_memory("this measurement", &refs, &equation, runs)?;

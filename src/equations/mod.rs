@@ -145,6 +145,23 @@ pub trait Equation: Sync + Send {
     fn initial(&self, x: &mut [f64], v: &mut [f64]);
     /// The analytic solution at time `t` from the initial state.
     fn exact(&self, t: f64, x: &mut [f64], v: &mut [f64]);
+    /// The analytic solution at time `t`, given in `x`, `v` the exact state at `t - interval`
+    /// (overwritten). A closed form evaluates at `t`; a linear system without a modal closed
+    /// form advances the given state by `exp(interval J)`, so that a run sampling the exact
+    /// solution at increasing times pays for its horizon once.
+    fn exact_advance(&self, t: f64, _interval: f64, x: &mut [f64], v: &mut [f64]) {
+        self.exact(t, x, v)
+    }
+    /// The work (in step-evaluations, see `analysis::budget`) of one [`Equation::exact_advance`]
+    /// over `interval`: [`CLOSED_FORM_WORK`] for a closed form.
+    fn exact_work(&self, _interval: f64) -> f64 {
+        CLOSED_FORM_WORK
+    }
+    /// Whether [`Equation::exact_advance`] advances the given state (its work grows with the
+    /// interval) rather than evaluating a closed form.
+    fn exact_incremental(&self) -> bool {
+        false
+    }
     /// The norm in which the exact solution of a neutral equation keeps its size: the energy
     /// norm `sqrt(K x^2 + v^2)` for the oscillators, `|y|` for the scalar equation.
     fn amplitude(&self, x: &[f64], v: &[f64]) -> f64;
@@ -174,6 +191,10 @@ pub trait Equation: Sync + Send {
         None
     }
 }
+
+/// The work of evaluating a closed-form exact solution (an exponential, a sine and a cosine),
+/// in step-evaluations.
+pub const CLOSED_FORM_WORK: f64 = 10.0;
 
 /// What every report says about the equation it analysed.
 #[derive(Clone, Debug, Serialize, PartialEq)]
@@ -273,6 +294,29 @@ impl AnyEquation {
     }
     pub fn has_exact(&self) -> bool {
         with_equation!(self, e => e.has_exact())
+    }
+    /// See [`Equation::exact_work`].
+    pub fn exact_work(&self, interval: f64) -> f64 {
+        with_equation!(self, e => e.exact_work(interval))
+    }
+    /// The exact solution at each of the increasing `times` (from 0), advanced from one to the
+    /// next ([`Equation::exact_advance`]), first order as `(vec![], y)`.
+    pub fn exact_at(&self, times: &[f64]) -> Vec<(Vec<f64>, Vec<f64>)> {
+        with_equation!(self, e => {
+            let (mut x, mut v) = (vec![0.0; e.nx()], vec![0.0; e.nv()]);
+            e.initial(&mut x, &mut v);
+            let mut last = 0.0;
+            times
+                .iter()
+                .map(|&t| {
+                    if t != last || t == 0.0 {
+                        e.exact_advance(t, t - last, &mut x, &mut v);
+                    }
+                    last = t;
+                    (x.clone(), v.clone())
+                })
+                .collect()
+        })
     }
     /// See [`Equation::homogeneous`].
     pub fn homogeneous(&self) -> Option<AnyEquation> {

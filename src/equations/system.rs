@@ -25,13 +25,15 @@ use super::{
 use crate::dim::Dynamic;
 use crate::error::StepError;
 use crate::error::{Error, Result};
-use crate::linalg::expm::LinearExact;
+use crate::linalg::expm::{ExpAction, LinearExact};
 use crate::linalg::modes::{SparseFactor, Which, dense_modes, sparse_extreme_modes};
 use crate::linalg::{Csr, DenseFactor, StageFactor};
 use crate::num::Num;
 use crate::real::Real;
 
 mod first_order;
+#[cfg(test)]
+mod tests;
 pub use first_order::{defective_cluster, first_order_modes};
 
 /// Systems up to this size get every mode (a dense eigensolver); larger ones their extreme
@@ -91,9 +93,19 @@ pub struct SecondOrder {
 
 #[derive(Debug)]
 enum Exact {
-    Modal { oscillators: Vec<Oscillator> },
+    Modal {
+        oscillators: Vec<Oscillator>,
+    },
     Expm(Box<LinearExact>),
+    /// `exp(tJ) y` by its action on the state (products with the sparse Jacobian only),
+    /// advanced from sample to sample.
+    Action(Box<ExpAction>),
 }
+
+/// A coupled system's first-order Jacobian up to this size has its exact solution by dense
+/// scaling and squaring (`O(n^3)` an evaluation) when it has no well-conditioned modal form;
+/// a larger one by the action of the exponential.
+pub const EXPM_DENSE_MAX: usize = 100;
 
 /// A first-order system `y' = J y`.
 #[derive(Debug)]
@@ -104,7 +116,16 @@ pub struct FirstOrder {
     pub eigenvalues: Vec<Complex<f64>>,
     /// A cluster of eigenvalues whose eigenspace is too small (a Jordan block).
     pub defective: Option<Complex<f64>>,
-    exact: Option<LinearExact>,
+    exact: FirstExact,
+}
+
+/// The exact solution of `y' = J y`: a modal form or dense scaling and squaring
+/// ([`LinearExact`]), or the action of the exponential for a Jacobian over
+/// [`EXPM_DENSE_MAX`] with no well-conditioned modal form.
+#[derive(Debug)]
+enum FirstExact {
+    Dense(LinearExact),
+    Action(ExpAction),
 }
 
 /// The default initial position of a system: `x0_i = 2 frac(0.5 + (i + 1) phi) - 1` with phi
@@ -646,13 +667,54 @@ impl SecondOrder {
                 let e = LinearExact::new(&self.jacobian(), &y0).map_err(|e| {
                     Error::Numerical(format!("the exact solution of the system: {e:?}"))
                 })?;
+                if e.strategy() == "expm" && 2 * self.n > EXPM_DENSE_MAX {
+                    return self.action().map(Some);
+                }
                 Ok(Some(Exact::Expm(Box::new(e))))
             }
-            _ => Ok(None),
+            // A large system (its extreme modes only, or coupled): the action of exp(tJ).
+            _ => self.action().map(Some),
         }
     }
 
-    /// Whether the exact solution can be evaluated (every mode known, or a small coupled system).
+    fn action(&self) -> Result<Exact> {
+        let a = ExpAction::new(&self.jacobian_csr()).ok_or_else(|| {
+            Error::Numerical("the exact solution of the system: a non-finite Jacobian".into())
+        })?;
+        Ok(Exact::Action(Box::new(a)))
+    }
+
+    /// The first-order Jacobian `[[0, I], [-M^{-1} K, -M^{-1} D]]`, sparse (with the pattern
+    /// of K and D for a diagonal mass; dense blocks for a dense one).
+    pub fn jacobian_csr(&self) -> Csr {
+        let n = self.n;
+        let mut t: Vec<(usize, usize, f64)> = (0..n).map(|i| (i, n + i, 1.0)).collect();
+        if !self.mass.is_diagonal() {
+            let j = self.jacobian();
+            for c in 0..2 * n {
+                for r in n..2 * n {
+                    let v = j[(r, c)];
+                    if v != 0.0 {
+                        t.push((r, c, v));
+                    }
+                }
+            }
+            return Csr::from_triplets(2 * n, 2 * n, &t);
+        }
+        for (block, m) in [(0usize, Some(&self.k)), (n, self.d.as_ref())] {
+            let Some(m) = m else { continue };
+            let c = m.to_csr();
+            for r in 0..n {
+                let mr = self.mass.get(r, r);
+                for p in c.indptr[r]..c.indptr[r + 1] {
+                    t.push((n + r, block + c.indices[p], -c.values[p] / mr));
+                }
+            }
+        }
+        Csr::from_triplets(2 * n, 2 * n, &t)
+    }
+
+    /// Whether the exact solution can be evaluated.
     pub fn has_exact(&self) -> bool {
         self.exact.is_some()
     }
@@ -897,11 +959,40 @@ impl Equation for SecondOrder {
                 x.copy_from_slice(&y[..self.n]);
                 v.copy_from_slice(&y[self.n..]);
             }
+            Some(Exact::Action(_)) => {
+                x.copy_from_slice(&self.x0);
+                v.copy_from_slice(&self.v0);
+                self.exact_advance(t, t, x, v);
+            }
             None => {
                 x.fill(f64::NAN);
                 v.fill(f64::NAN);
             }
         }
+    }
+    fn exact_advance(&self, t: f64, interval: f64, x: &mut [f64], v: &mut [f64]) {
+        let Some(Exact::Action(a)) = &self.exact else {
+            return self.exact(t, x, v);
+        };
+        let mut y: Vec<f64> = x.iter().chain(v.iter()).copied().collect();
+        a.apply(interval, &mut y);
+        x.copy_from_slice(&y[..self.n]);
+        v.copy_from_slice(&y[self.n..]);
+    }
+    fn exact_work(&self, interval: f64) -> f64 {
+        let n = self.n as f64;
+        match &self.exact {
+            Some(Exact::Modal { oscillators }) => {
+                let m = oscillators.len() as f64;
+                2.0 * m * n + super::CLOSED_FORM_WORK * m
+            }
+            Some(Exact::Expm(e)) => e.flops_per_eval() / 2.0,
+            Some(Exact::Action(a)) => a.products(interval) * (a.nnz() as f64 + 8.0 * n),
+            None => 0.0,
+        }
+    }
+    fn exact_incremental(&self) -> bool {
+        matches!(self.exact, Some(Exact::Action(_)))
     }
     fn amplitude(&self, x: &[f64], v: &[f64]) -> f64 {
         if !self.energy {

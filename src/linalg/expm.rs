@@ -77,7 +77,9 @@
 use nalgebra::{Complex, DMatrix, DVector};
 use std::fmt;
 
+mod action;
 mod modal;
+pub use action::{ExpAction, M_MAX};
 use modal::{EigenAttempt, EigenRep, Mode, try_eigen};
 
 /// Largest supported dimension; larger matrices give [`ExactError::TooLarge`].

@@ -301,7 +301,8 @@ fn large_sparse_systems_are_analysed_through_their_extreme_modes() {
     ));
     std::fs::write(&p, text).unwrap();
     let eq = system(p.to_str().unwrap(), |_| {});
-    assert!(!eq.has_exact());
+    // Its exact solution is the action of exp(tJ) (only products with the sparse J).
+    assert!(eq.has_exact());
     let s = |i: usize| {
         (i as f64 * std::f64::consts::PI / (2.0 * (m as f64 + 1.0)))
             .sin()
@@ -313,13 +314,12 @@ fn large_sparse_systems_are_analysed_through_their_extreme_modes() {
         .unwrap();
     assert!((l.dt.unwrap() * w_max - 2.0).abs() < 1e-8, "{:?}", l.dt);
     assert_eq!(l.kind, LimitKind::Conditional);
-    // A sweep needs the exact solution: refused with the reason.
+    // A sweep needs the exact solution, which the action of exp(tJ) gives at this size.
     teq()
-        .args(["sweep", "-m", "se", "-e", "system", "--stiffness"])
+        .args(["sweep", "-m", "se", "-e", "system", "--no-timings", "--stiffness"])
         .arg(&p)
         .assert()
-        .code(2)
-        .stderr(predicates::str::contains("exact solution"));
+        .success();
 }
 
 #[test]

@@ -6,7 +6,8 @@ use nalgebra::{Complex, DMatrix};
 use serde_json::json;
 
 use super::{
-    DENSE_MODES_MAX, FirstOrder, RATES, default_state, invalid, jacobian_eigenvalues, state,
+    DENSE_MODES_MAX, EXPM_DENSE_MAX, FirstExact, FirstOrder, RATES, default_state, invalid,
+    jacobian_eigenvalues, state,
 };
 use crate::dim::Dynamic;
 use crate::equations::matrix::Matrix;
@@ -16,7 +17,7 @@ use crate::equations::{
 use crate::error::StepError;
 use crate::error::{Error, Result};
 use crate::linalg::DenseFactor;
-use crate::linalg::expm::LinearExact;
+use crate::linalg::expm::{ExpAction, LinearExact};
 use crate::real::Real;
 
 /// First-order modes from eigenvalues, one per conjugate pair (the one with `Im >= 0`).
@@ -67,10 +68,15 @@ impl FirstOrder {
             ));
         }
         let defective = defective_cluster(&dense, &eigenvalues);
-        let exact = Some(
-            LinearExact::new(&dense, &y0)
-                .map_err(|e| Error::Numerical(format!("the exact solution of y' = J y: {e:?}")))?,
-        );
+        let exact = LinearExact::new(&dense, &y0)
+            .map_err(|e| Error::Numerical(format!("the exact solution of y' = J y: {e:?}")))?;
+        let exact = if exact.strategy() == "expm" && n > EXPM_DENSE_MAX {
+            FirstExact::Action(ExpAction::new(&j.to_csr()).ok_or_else(|| {
+                Error::Numerical("the exact solution of y' = J y: a non-finite Jacobian".into())
+            })?)
+        } else {
+            FirstExact::Dense(exact)
+        };
         Ok(FirstOrder {
             n,
             j,
@@ -168,10 +174,27 @@ impl Equation for FirstOrder {
         y.copy_from_slice(&self.y0);
     }
     fn exact(&self, t: f64, _x: &mut [f64], y: &mut [f64]) {
+        y.copy_from_slice(&self.y0);
         match &self.exact {
-            Some(e) if t != 0.0 => e.eval(t, y),
-            _ => y.copy_from_slice(&self.y0),
+            _ if t == 0.0 => {}
+            FirstExact::Dense(e) => e.eval(t, y),
+            FirstExact::Action(a) => a.apply(t, y),
         }
+    }
+    fn exact_advance(&self, t: f64, interval: f64, x: &mut [f64], y: &mut [f64]) {
+        match &self.exact {
+            FirstExact::Action(a) => a.apply(interval, y),
+            FirstExact::Dense(_) => self.exact(t, x, y),
+        }
+    }
+    fn exact_work(&self, interval: f64) -> f64 {
+        match &self.exact {
+            FirstExact::Dense(e) => e.flops_per_eval() / 2.0,
+            FirstExact::Action(a) => a.products(interval) * (a.nnz() as f64 + 8.0 * self.n as f64),
+        }
+    }
+    fn exact_incremental(&self) -> bool {
+        matches!(self.exact, FirstExact::Action(_))
     }
     fn amplitude(&self, _x: &[f64], y: &[f64]) -> f64 {
         y.iter().fold(0.0, |n: f64, c| n.hypot(*c))
