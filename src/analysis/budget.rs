@@ -320,3 +320,60 @@ pub fn count_run(method: &Method, eq: &AnyEquation, steps: u64, c: &crate::metho
 pub fn counted() -> f64 {
     COUNTED.load(std::sync::atomic::Ordering::Relaxed) as f64
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{EXACT_FREE, MIN_SAMPLES, exact_run_work, sample_stride};
+
+    #[test]
+    fn a_cheap_exact_solution_is_sampled_as_asked() {
+        // A closed form (10 a sample): 1000 samples of any run, every step of a short one.
+        for steps in [1u64, 7, 1000, 1999, 2000, 123_456, 10_000_000] {
+            let s = sample_stride(steps, 0.01, 1000, 1.5 * steps as f64, |_| 10.0);
+            assert_eq!(s, (steps / 1000).max(1), "{steps} steps");
+        }
+        // Within EXACT_FREE however small the run.
+        assert_eq!(
+            sample_stride(1000, 0.01, 1000, 1.0, |_| EXACT_FREE / 1000.0),
+            1
+        );
+        assert_eq!(
+            sample_stride(1000, 0.01, 1000, 1.0, |_| EXACT_FREE / 999.0),
+            2
+        );
+    }
+
+    #[test]
+    fn a_dear_exact_solution_takes_a_tenth_of_the_run_and_at_least_the_minimum() {
+        // The cloth: 1000 steps of 1e4 each, a modal sample of 1.6e6: the tenth (1e6) allows
+        // no sample, so the fewest: 1000 / 32 = 31 steps apart, 33 samples with the last.
+        let (steps, own, sample) = (1000u64, 1e7, 1.6e6);
+        let s = sample_stride(steps, 1e-3, 1000, own, |_| sample);
+        assert_eq!(s, steps / MIN_SAMPLES);
+        assert_eq!(exact_run_work(steps, s, 1e-3, |_| 1.0), 33.0);
+        // A long run of the same: the smallest stride whose samples cost at most a tenth.
+        let (steps, own) = (1_000_000u64, 1e10);
+        let s = sample_stride(steps, 1e-3, 1000, own, |_| sample);
+        let cost = |s: u64| exact_run_work(steps, s, 1e-3, |_| sample);
+        assert!(
+            cost(s) <= 0.1 * own && cost(s - 1) > 0.1 * own,
+            "stride {s}"
+        );
+        assert_eq!(s, 1600, "625 samples of 1.6e6");
+        // An advanced exact solution, whose work grows with the interval (a fixed cost of the
+        // horizon, 1e6, plus 50 a sample), every step asked: 5e6 / s + 1e6 <= 1.2e6 at 25.
+        let w = |i: f64| 50.0 + 1e3 * i;
+        let s = sample_stride(100_000, 1e-2, 100_000, 1.2e7, w);
+        let cost = |s: u64| exact_run_work(100_000, s, 1e-2, w);
+        assert!(
+            cost(s) <= 1.2e6 && cost(s - 1) > 1.2e6,
+            "stride {s}: {}",
+            cost(s)
+        );
+        assert_eq!(s, 25);
+        // Fewer samples asked than the minimum: as asked.
+        assert_eq!(sample_stride(1000, 1e-3, 1, own, |_| sample), 1000);
+        // A run shorter than the minimum: every step.
+        assert_eq!(sample_stride(20, 1e-3, 1000, 1.0, |_| 1e9), 1);
+    }
+}

@@ -316,7 +316,15 @@ fn large_sparse_systems_are_analysed_through_their_extreme_modes() {
     assert_eq!(l.kind, LimitKind::Conditional);
     // A sweep needs the exact solution, which the action of exp(tJ) gives at this size.
     teq()
-        .args(["sweep", "-m", "se", "-e", "system", "--no-timings", "--stiffness"])
+        .args([
+            "sweep",
+            "-m",
+            "se",
+            "-e",
+            "system",
+            "--no-timings",
+            "--stiffness",
+        ])
         .arg(&p)
         .assert()
         .success();
@@ -510,4 +518,99 @@ fn bad_systems_are_refused_with_the_reason() {
             &n,
         );
     }
+}
+
+#[test]
+fn a_20000_mass_chain_sweeps_against_its_modes_in_closed_form() {
+    // K = tridiag(-1, 2, -1) of 20 000 masses (too large for every mode: its exact solution is
+    // the action of exp(tJ)), x0 = phi_1 + 0.5 phi_b with the chain's orthonormal modes
+    // phi_j(i) = sqrt(2 / (n + 1)) sin(i j pi / (n + 1)), v0 = 0. Symplectic Euler acts on each
+    // mode alone (v1 = v0 - h w^2 x0, x1 = x0 + h v1), so the error at T is that of two
+    // oscillators, written out here: |x_N - x(T)|^2 = sum over the modes of (q_N - q(T))^2.
+    let (n, b) = (20_000usize, 15_000usize);
+    let dir = tempfile::tempdir().unwrap();
+    let k = dir.path().join("chain.mtx");
+    let mut text = format!(
+        "%%MatrixMarket matrix coordinate real symmetric\n{n} {n} {}\n",
+        2 * n - 1
+    );
+    for i in 1..=n {
+        text.push_str(&format!("{i} {i} 2\n"));
+        if i < n {
+            text.push_str(&format!("{} {i} -1\n", i + 1));
+        }
+    }
+    std::fs::write(&k, text).unwrap();
+    let pi = std::f64::consts::PI;
+    let phi = |j: usize, i: usize| {
+        (2.0 / (n as f64 + 1.0)).sqrt() * (i as f64 * j as f64 * pi / (n as f64 + 1.0)).sin()
+    };
+    let x0: Vec<String> = (1..=n)
+        .map(|i| format!("{:e}", phi(1, i) + 0.5 * phi(b, i)))
+        .collect();
+    let x0_path = dir.path().join("x0.csv");
+    std::fs::write(&x0_path, x0.join("\n") + "\n").unwrap();
+    let (dt, t_end) = (0.05, 20.0);
+    let out = teq()
+        .args([
+            "sweep",
+            "-m",
+            "symplectic-euler",
+            "-e",
+            "system",
+            "-f",
+            "json",
+        ])
+        .arg("--stiffness")
+        .arg(&k)
+        .arg("--x0")
+        .arg(&x0_path)
+        .args(["--dt", "0.05", "--t-end", "20", "--no-timings"])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    let row = &v["rows"][0];
+    let steps = (t_end / dt as f64).round() as u64;
+    assert_eq!(row["steps"].as_u64(), Some(steps));
+    // Each mode's amplitude from the file as written (rounded to 17 digits: exact enough).
+    let modes = [(1usize, 1.0), (b, 0.5)];
+    let (mut worst, mut last) = (0.0f64, (0.0, 0.0));
+    let mut state: Vec<(f64, f64)> = modes.iter().map(|&(_, a)| (a, 0.0)).collect();
+    for s in 1..=steps {
+        let t = s as f64 * dt;
+        let (mut ex, mut ev) = (0.0, 0.0);
+        for ((j, a), q) in modes.iter().zip(state.iter_mut()) {
+            let w = 2.0 * (*j as f64 * pi / (2.0 * (n as f64 + 1.0))).sin();
+            q.1 -= dt * w * w * q.0;
+            q.0 += dt * q.1;
+            ex += (q.0 - a * (w * t).cos()).powi(2);
+            ev += (q.1 + a * w * (w * t).sin()).powi(2);
+        }
+        worst = worst.max(ex.sqrt());
+        last = (ex.sqrt(), ev.sqrt());
+    }
+    let (got_x, got_v) = (
+        row["error_x"].as_f64().unwrap(),
+        row["error_v"].as_f64().unwrap(),
+    );
+    assert!(
+        (got_x - last.0).abs() < 1e-9 * last.0,
+        "error_x {got_x:e} against {:e}",
+        last.0
+    );
+    assert!(
+        (got_v - last.1).abs() < 1e-9 * last.1,
+        "error_v {got_v:e} against {:e}",
+        last.1
+    );
+    // The largest error over the samples is at least the final one, at most the largest over
+    // every step.
+    let max_x = row["max_error_x"].as_f64().unwrap();
+    assert!(
+        max_x >= got_x && max_x <= worst * (1.0 + 1e-9),
+        "{max_x:e} against {worst:e}"
+    );
 }
