@@ -573,7 +573,7 @@ fn a_20000_mass_chain_sweeps_against_its_modes_in_closed_form() {
         .clone();
     let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
     let row = &v["rows"][0];
-    let steps = (t_end / dt as f64).round() as u64;
+    let steps = (t_end / dt).round() as u64;
     assert_eq!(row["steps"].as_u64(), Some(steps));
     // Each mode's amplitude from the file as written (rounded to 17 digits: exact enough).
     let modes = [(1usize, 1.0), (b, 0.5)];
