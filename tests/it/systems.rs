@@ -550,7 +550,7 @@ fn a_20000_mass_chain_sweeps_against_its_modes_in_closed_form() {
         .collect();
     let x0_path = dir.path().join("x0.csv");
     std::fs::write(&x0_path, x0.join("\n") + "\n").unwrap();
-    let (dt, t_end) = (0.05, 20.0);
+    let (dt, t_end): (f64, f64) = (0.05, 20.0);
     let out = teq()
         .args([
             "sweep",
