@@ -26,7 +26,8 @@ pub struct TrajectoryFigure {
     pub equation: EquationSummary,
     pub dt: f64,
     pub t_end: f64,
-    /// The analytic solution, densely sampled.
+    /// The analytic solution at 2000 intervals of the run (fewer, down to 100, when it is dear:
+    /// a large system), its first component only.
     pub exact: Recording,
     pub runs: Vec<Run>,
 }
@@ -60,17 +61,31 @@ pub fn trajectories(
         })
         .collect::<Result<Vec<_>>>()?;
     let mut exact = Recording::default();
-    let n = 2000;
-    let times: Vec<f64> = (0..=n).map(|i| t_end * i as f64 / n as f64).collect();
-    for (&t, (x, v)) in times.iter().zip(eq.exact_at(&times)) {
-        exact.t.push(t);
-        if eq.is_first_order() {
-            exact.x.push(v);
-        } else {
-            exact.x.push(x);
-            exact.v.push(v);
-        }
+    // 2000 intervals, or as many fewer (down to 100) as keep the exact solution's work within
+    // the share of the runs' that the samples of a run may take (super::budget::sample_stride).
+    let own: f64 = methods
+        .iter()
+        .map(|m| super::budget::run_work(m, eq, steps))
+        .sum();
+    let allowance = (super::budget::EXACT_SHARE * own).max(super::budget::EXACT_FREE);
+    let mut n = 2000u64;
+    while n > 100 && n as f64 * eq.exact_work(t_end / n as f64) > allowance {
+        n /= 2;
     }
+    let times: Vec<f64> = (0..=n).map(|i| t_end * i as f64 / n as f64).collect();
+    // The figure draws the first component: only it is kept (a large system's states would
+    // fill the memory).
+    let first = |c: &[f64]| c.first().map(|c| vec![*c]).unwrap_or_default();
+    let first_order = eq.is_first_order();
+    eq.exact_at(&times, |k, x, v| {
+        exact.t.push(times[k]);
+        if first_order {
+            exact.x.push(first(v));
+        } else {
+            exact.x.push(first(x));
+            exact.v.push(first(v));
+        }
+    });
     Ok(TrajectoryFigure {
         equation: eq.summary(),
         dt,

@@ -93,8 +93,8 @@ pub enum Failure {
     },
 }
 
-/// Points of the trajectory kept for a plot: `t`, and the observed x and v (first order: y in
-/// `x`, `v` empty).
+/// Points of the trajectory kept for a plot: `t`, and the first component of the observed x
+/// and v (first order: y in `x`, `v` empty).
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct Recording {
     pub t: Vec<f64>,
@@ -560,13 +560,16 @@ impl RunRecord {
     }
 }
 
+/// The first component of the state at `t` (what a trajectory figure draws; a large
+/// system's whole states would fill the memory).
 fn push(r: &mut Recording, t: f64, first_order: bool, x: &[f64], v: &[f64]) {
+    let first = |c: &[f64]| c[..c.len().min(1)].to_vec();
     r.t.push(t);
     if first_order {
-        r.x.push(v.to_vec());
+        r.x.push(first(v));
     } else {
-        r.x.push(x.to_vec());
-        r.v.push(v.to_vec());
+        r.x.push(first(x));
+        r.v.push(first(v));
     }
 }
 

@@ -300,22 +300,18 @@ impl AnyEquation {
         with_equation!(self, e => e.exact_work(interval))
     }
     /// The exact solution at each of the increasing `times` (from 0), advanced from one to the
-    /// next ([`Equation::exact_advance`]), first order as `(vec![], y)`.
-    pub fn exact_at(&self, times: &[f64]) -> Vec<(Vec<f64>, Vec<f64>)> {
+    /// next ([`Equation::exact_advance`]): `f(k, x, v)` at `times[k]`, first order with `x`
+    /// empty and `y` in `v`.
+    pub fn exact_at(&self, times: &[f64], mut f: impl FnMut(usize, &[f64], &[f64])) {
         with_equation!(self, e => {
             let (mut x, mut v) = (vec![0.0; e.nx()], vec![0.0; e.nv()]);
             e.initial(&mut x, &mut v);
             let mut last = 0.0;
-            times
-                .iter()
-                .map(|&t| {
-                    if t != last || t == 0.0 {
-                        e.exact_advance(t, t - last, &mut x, &mut v);
-                    }
-                    last = t;
-                    (x.clone(), v.clone())
-                })
-                .collect()
+            for (k, &t) in times.iter().enumerate() {
+                e.exact_advance(t, t - last, &mut x, &mut v);
+                last = t;
+                f(k, &x, &v);
+            }
         })
     }
     /// See [`Equation::homogeneous`].
