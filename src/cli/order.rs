@@ -76,12 +76,13 @@ pub fn report(a: &OrderArgs) -> anyhow::Result<crate::analysis::order::OrderRepo
                 &methods,
                 &equation,
                 &counts,
+                t_end,
             )?;
             order(&methods, &equation, t_end, &counts)?
         }
         Some(spec) => {
             let vary = Vary::resolve(spec, &a.equation)?;
-            vary.check_budget("this order study", &a.budget, &methods, &counts)?;
+            vary.check_budget("this order study", &a.budget, &methods, &counts, t_end)?;
             order_varied(
                 &methods,
                 vary.name,
@@ -204,8 +205,10 @@ impl Vary {
         budget: &BudgetArgs,
         methods: &[Method],
         counts: &[u64],
+        t_end: f64,
     ) -> crate::Result<()> {
         let b = budget.resolve()?;
+        let dt = |n: u64| t_end / n.max(1) as f64;
         let (mut work, mut runs) = (0.0, 0usize);
         for eq in &self.equations {
             b.check_runs(
@@ -213,11 +216,11 @@ impl Vary {
                 eq,
                 methods
                     .iter()
-                    .flat_map(|m| counts.iter().map(move |&n| (m, n))),
+                    .flat_map(|m| counts.iter().map(move |&n| (m, n, dt(n)))),
             )?;
             for m in methods {
                 for &n in counts {
-                    work += crate::analysis::budget::run_work(m, eq, n);
+                    work += crate::analysis::budget::run_work_at(m, eq, n, dt(n));
                     runs += 1;
                 }
             }
