@@ -800,7 +800,10 @@ mod tests {
     fn region_maps_are_of_linear_test_equations() {
         assert_eq!(region_plane("scalar").unwrap(), Plane::Complex);
         assert_eq!(region_plane("Spring").unwrap(), Plane::SecondOrder);
-        for e in ["drag", "constant", "system", "linear"] {
+        // A system's region map draws its modes as points of the plane.
+        assert_eq!(region_plane("system").unwrap(), Plane::SecondOrder);
+        assert_eq!(region_plane("linear").unwrap(), Plane::Complex);
+        for e in ["drag", "constant"] {
             let msg = region_plane(e).unwrap_err().to_string();
             assert!(msg.contains("--equation") && msg.contains(e), "{msg}");
         }
