@@ -832,6 +832,77 @@ fn measure_limit(l: &Limit, simulated: bool) -> Expect {
     }
 }
 
+/// The measured order of x or v of a case (`order-x`, `order-v`).
+fn measure_order(
+    c: &Case,
+    m: &Method,
+    eq: &AnyEquation,
+    none: impl Fn() -> Error,
+) -> Result<Expect> {
+    let t = c.t_end.unwrap_or_else(|| eq.default_t_end());
+    let r = eq.rate().unwrap_or(1.0);
+    // The steps follow from the end time: with `t_end` given, it is the field at fault.
+    let steps = step_counts(t, 1e-3 / r, 0.3 / r, 14).map_err(|e| match c.t_end {
+        Some(t) => Error::invalid(
+            "--t-end",
+            t,
+            format!("an end time whose order study has steps: {e}"),
+        ),
+        None => e,
+    })?;
+    let res = order_one(m, eq, t, &steps)?;
+    let fit = if c.check == Quantity::OrderX {
+        Some(&res.x)
+    } else {
+        res.v.as_ref()
+    };
+    let fit = fit.ok_or_else(none)?;
+    Ok(match (fit.kind, fit.order) {
+        (FitKind::Exact, _) => Expect::Word("exact".into()),
+        (FitKind::Floor, _) => Expect::Word("floor".into()),
+        (_, Some(p)) => Expect::Number(p),
+        (_, None) => Expect::Word("no window".into()),
+    })
+}
+
+/// An algebraic figure of a case's tableau (order, stage order, stability, error norm).
+fn measure_algebra(q: Quantity, m: &Method) -> Result<Expect> {
+    let t = m.tableau().ok_or_else(|| {
+        Error::invalid(
+            "check",
+            q.word(),
+            format!(
+                "'{}' is not a Runge-Kutta method: the algebraic checks read a Butcher tableau",
+                m.name
+            ),
+        )
+    })?;
+    let a = crate::methods::algebra::analyze(t);
+    let word = |b: bool| Expect::Word(b.to_string());
+    Ok(match q {
+        Quantity::AlgebraicOrder => Expect::Number(f64::from(a.order)),
+        Quantity::AlgebraicOrderAutonomous => {
+            Expect::Number(f64::from(a.order_autonomous.unwrap_or(a.order)))
+        }
+        Quantity::StageOrder => Expect::Number(f64::from(a.stage_order)),
+        Quantity::CConsistent => word(a.c_consistent),
+        Quantity::AStable | Quantity::LStable => {
+            match if q == Quantity::AStable {
+                a.a_stable
+            } else {
+                a.l_stable
+            } {
+                Some(b) => word(b),
+                None => Expect::Word("none".into()),
+            }
+        }
+        _ => match a.principal_error_norm {
+            Some(v) => Expect::Number(v),
+            None => Expect::Word("none".into()),
+        },
+    })
+}
+
 /// Measure what a case asks for.
 pub fn measure(c: &Case) -> Result<Expect> {
     let opts = MethodOptions {
@@ -873,74 +944,14 @@ pub fn measure(c: &Case) -> Result<Expect> {
             Some(v) => Expect::Number(v),
             None => Expect::Word("none".into()),
         },
-        Quantity::OrderX | Quantity::OrderV => {
-            let t = c.t_end.unwrap_or_else(|| eq.default_t_end());
-            let r = eq.rate().unwrap_or(1.0);
-            // The steps follow from the end time: with `t_end` given, it is the field at fault.
-            let steps = step_counts(t, 1e-3 / r, 0.3 / r, 14).map_err(|e| match c.t_end {
-                Some(t) => Error::invalid(
-                    "--t-end",
-                    t,
-                    format!("an end time whose order study has steps: {e}"),
-                ),
-                None => e,
-            })?;
-            let res = order_one(&m, &eq, t, &steps)?;
-            let fit = if c.check == Quantity::OrderX {
-                Some(&res.x)
-            } else {
-                res.v.as_ref()
-            };
-            let fit = fit.ok_or_else(none)?;
-            match (fit.kind, fit.order) {
-                (FitKind::Exact, _) => Expect::Word("exact".into()),
-                (FitKind::Floor, _) => Expect::Word("floor".into()),
-                (_, Some(p)) => Expect::Number(p),
-                (_, None) => Expect::Word("no window".into()),
-            }
-        }
+        Quantity::OrderX | Quantity::OrderV => measure_order(c, &m, &eq, none)?,
         q @ (Quantity::AlgebraicOrder
         | Quantity::AlgebraicOrderAutonomous
         | Quantity::StageOrder
         | Quantity::CConsistent
         | Quantity::AStable
         | Quantity::LStable
-        | Quantity::PrincipalErrorNorm) => {
-            let t = m.tableau().ok_or_else(|| {
-                Error::invalid(
-                    "check",
-                    q.word(),
-                    format!(
-                        "'{}' is not a Runge-Kutta method: the algebraic checks read a Butcher tableau",
-                        m.name
-                    ),
-                )
-            })?;
-            let a = crate::methods::algebra::analyze(t);
-            let word = |b: bool| Expect::Word(b.to_string());
-            match q {
-                Quantity::AlgebraicOrder => Expect::Number(f64::from(a.order)),
-                Quantity::AlgebraicOrderAutonomous => {
-                    Expect::Number(f64::from(a.order_autonomous.unwrap_or(a.order)))
-                }
-                Quantity::StageOrder => Expect::Number(f64::from(a.stage_order)),
-                Quantity::CConsistent => word(a.c_consistent),
-                Quantity::AStable | Quantity::LStable => {
-                    match if q == Quantity::AStable {
-                        a.a_stable
-                    } else {
-                        a.l_stable
-                    } {
-                        Some(b) => word(b),
-                        None => Expect::Word("none".into()),
-                    }
-                }
-                _ => match a.principal_error_norm {
-                    Some(v) => Expect::Number(v),
-                    None => Expect::Word("none".into()),
-                },
-            }
-        }
+        | Quantity::PrincipalErrorNorm) => measure_algebra(q, &m)?,
         Quantity::Ssp => match m.tableau().map(ssp_coefficient) {
             Some(v) if v.is_infinite() => Expect::Word("inf".into()),
             Some(v) => Expect::Number(v),

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::equations::{AnyEquation, Block, Equation};
+use crate::equations::{AnyEquation, Block, Equation, Monitor};
 use crate::error::Result;
 use crate::methods::{Counts, Method, StepError, Stepper};
 use crate::{with_equation, with_stepper};
@@ -216,6 +216,73 @@ pub fn run(method: &Method, eq: &AnyEquation, plan: &RunPlan) -> Result<RunRecor
     })
 }
 
+/// The monitored component of a state (0 without a monitor).
+fn monitored(monitor: Option<Monitor>, x: &[f64], v: &[f64]) -> f64 {
+    match monitor {
+        Some(m) if m.block == Block::X => x[m.index],
+        Some(m) => v[m.index],
+        None => 0.0,
+    }
+}
+
+/// Prepare the stepper for steps of `h` (a factorization) and start it from the initial
+/// state; the failure of a preparation that cannot be done.
+fn begin<E: Equation, S: Stepper<E, f64>>(
+    eq: &E,
+    stepper: &mut S,
+    h: f64,
+    (x0, v0): (&[f64], &[f64]),
+    z: &mut S::State,
+    counts: &mut Counts,
+) -> Option<Failure> {
+    if let Err(e) = stepper.prepare(eq, h, counts) {
+        return Some(solver_failure(0, e));
+    }
+    stepper.start(eq, 0.0, x0, v0, z, counts);
+    None
+}
+
+/// The exact solution at step `n` of a run, advanced from sample to sample (`t = n dt`); NaN
+/// when the run does not compare with it.
+struct Exact {
+    x: Vec<f64>,
+    v: Vec<f64>,
+    n: u64,
+    compare: bool,
+}
+
+impl Exact {
+    fn new(x0: &[f64], v0: &[f64], compare: bool) -> Exact {
+        Exact {
+            x: x0.to_vec(),
+            v: v0.to_vec(),
+            n: 0,
+            compare,
+        }
+    }
+
+    /// Advance to step `n` of size `h`.
+    fn advance<E: Equation>(&mut self, eq: &E, n: u64, h: f64) {
+        if self.compare {
+            eq.exact_advance(
+                n as f64 * h,
+                (n - self.n) as f64 * h,
+                &mut self.x,
+                &mut self.v,
+            );
+        } else {
+            self.x.fill(f64::NAN);
+            self.v.fill(f64::NAN);
+        }
+        self.n = n;
+    }
+
+    fn copy_to(&self, x: &mut [f64], v: &mut [f64]) {
+        x.copy_from_slice(&self.x);
+        v.copy_from_slice(&self.v);
+    }
+}
+
 /// Sign bookkeeping of the monitored component.
 #[derive(Clone, Copy, Debug, Default)]
 struct Signs {
@@ -249,26 +316,16 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
     eq.initial(&mut xe, &mut ve);
     let a0 = eq.amplitude(&xe, &ve);
     let (overflow, floor) = bounds(eq, steps as f64 * h, &xe, &ve);
-    // The exact solution at step `ns`, advanced from sample to sample.
-    let (mut xs, mut vs, mut ns) = (xe.clone(), ve.clone(), 0u64);
+    let mut exact = Exact::new(&xe, &ve, compare);
     let mut out = RunRecord::start(plan, first_order, &xe, &ve, a0, counts);
 
     let timer = Instant::now();
-    if let Err(e) = stepper.prepare(eq, h, &mut counts) {
-        out.failure = Some(solver_failure(0, e));
-    } else {
-        stepper.start(eq, 0.0, &xe, &ve, &mut z, &mut counts);
-    }
+    out.failure = begin(eq, stepper, h, (&xe, &ve), &mut z, &mut counts);
     if let Some(r) = out.recording.as_mut() {
         push(r, 0.0, first_order, &xe, &ve);
     }
-    let monitored = |x: &[f64], v: &[f64]| match monitor {
-        Some(m) if m.block == Block::X => x[m.index],
-        Some(m) => v[m.index],
-        None => 0.0,
-    };
     let mut signs = Signs {
-        last: monitored(&xe, &ve).signum(),
+        last: monitored(monitor, &xe, &ve).signum(),
         changes: 0,
     };
     xp.copy_from_slice(&xe);
@@ -300,7 +357,7 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
                     m += 1;
                     if monitor.is_some() {
                         stepper.observe(&z, &mut x, &mut v);
-                        let s = monitored(&x, &v);
+                        let s = monitored(monitor, &x, &v);
                         // Below its rounding, or below the decay floor (subnormal numbers),
                         // a value has no sign.
                         let noise = (SIGN_ROUNDING * f64::EPSILON * eq.monitor_scale(h, &xp, &vp))
@@ -313,9 +370,8 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
                         out.failure = Some(Failure::Overflow { step: m });
                         stepper.observe(&z, &mut x, &mut v);
                         if compare {
-                            xe.copy_from_slice(&xs);
-                            ve.copy_from_slice(&vs);
-                            growth.overflowed(eq, (ns, m), h, (&x, &v), (&mut xe, &mut ve));
+                            exact.copy_to(&mut xe, &mut ve);
+                            growth.overflowed(eq, (exact.n, m), h, (&x, &v), (&mut xe, &mut ve));
                         }
                         n = m;
                         break 'run;
@@ -344,15 +400,8 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
         }
         // A sample: errors against the exact solution at t_n = n h.
         stepper.observe(&z, &mut x, &mut v);
-        if compare {
-            eq.exact_advance(n as f64 * h, (n - ns) as f64 * h, &mut xs, &mut vs);
-        } else {
-            xs.fill(f64::NAN);
-            vs.fill(f64::NAN);
-        }
-        ns = n;
-        xe.copy_from_slice(&xs);
-        ve.copy_from_slice(&vs);
+        exact.advance(eq, n, h);
+        exact.copy_to(&mut xe, &mut ve);
         out.sample(eq, &mut growth, n, a0, (&x, &v), (&xe, &ve));
     }
     out.wall_s = timer.elapsed().as_secs_f64();

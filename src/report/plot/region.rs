@@ -281,6 +281,12 @@ pub(super) fn draw<DB: DrawingBackend>(
         let u = panel(&body, ctx, r.plane, reg, (xl, yl), r.scene.as_ref())?;
         any = (any.0 || u.0, any.1 || u.1, any.2 || u.2);
     }
+    legend(&leg, ctx, &legend_entries(r, any))
+}
+
+/// The legend: the cells' colours, the boundary, the scene's modes and the limit lines drawn
+/// (`any`: stability, monotonicity, both).
+fn legend_entries(r: &RegionFigure, any: (bool, bool, bool)) -> Vec<Entry> {
     let mut entries = match r.plane {
         Plane::Complex => vec![
             Entry::new(Swatch::Fill(C_STABLE), "stable |R(h λ)| ≤ 1"),
@@ -345,7 +351,7 @@ pub(super) fn draw<DB: DrawingBackend>(
             entries.push(e);
         }
     }
-    legend(&leg, ctx, &entries)
+    entries
 }
 
 /// One panel: the map, its boundary, the limit lines, the axes. Returns which kinds of limit
