@@ -87,6 +87,9 @@ trap 'exit 130' INT TERM
 # SVG versions of two figures, for papers.
 "$teq" plot amplification -m rk4,backward-euler,trapezoidal,symplectic-euler -e spring -o "$out/amplification-spring.svg"
 "$teq" plot region -m symplectic-euler,trapezoidal -o "$out/region-second-order.svg"
+# A scene's modes in each method's region at the frame step (docs/systems.md).
+"$teq" plot region -m symplectic-euler,rk4,backward-euler,implicit-compromise -e system \
+  --stiffness docs/examples/cloth.mtx --rayleigh 0.2,0.001 -o "$out/cloth-region.png"
 
 # Swap the new figures in: two renames, with the old ones put back if the second fails.
 chmod 755 "$out"

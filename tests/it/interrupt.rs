@@ -12,23 +12,6 @@ use std::os::unix::ffi::OsStrExt;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// K = tridiag(-1, 2, -1) of a fixed chain of `n` masses, inline (a dense matrix).
-fn chain(n: usize) -> String {
-    let rows: Vec<String> = (0..n)
-        .map(|i| {
-            let r: Vec<&str> = (0..n)
-                .map(|j| match i.abs_diff(j) {
-                    0 => "2",
-                    1 => "-1",
-                    _ => "0",
-                })
-                .collect();
-            format!("[{}]", r.join(","))
-        })
-        .collect();
-    format!("[{}]", rows.join(","))
-}
-
 fn interrupted_by(signal: libc::c_int) -> (Option<i32>, String) {
     let dir = tempfile::tempdir().unwrap();
     let fifo = dir.path().join("cases.toml");
@@ -43,7 +26,7 @@ fn interrupted_by(signal: libc::c_int) -> (Option<i32>, String) {
         .unwrap();
     // Blocks until teq opens the FIFO to read it, after its handler is installed.
     let mut w = std::fs::OpenOptions::new().write(true).open(&fifo).unwrap();
-    let k = chain(50);
+    let k = super::fixed_chain(50);
     for i in 1..=4 {
         writeln!(
             w,

@@ -77,3 +77,20 @@ pub fn allocations_on_this_thread() -> usize {
 pub fn teq() -> assert_cmd::Command {
     assert_cmd::Command::cargo_bin("teq").unwrap()
 }
+
+/// K of a chain of n unit masses and unit springs fixed at both ends, as an inline matrix.
+pub fn fixed_chain(n: usize) -> String {
+    let rows: Vec<String> = (0..n)
+        .map(|i| {
+            let r: Vec<&str> = (0..n)
+                .map(|j| match i.abs_diff(j) {
+                    0 => "2",
+                    1 => "-1",
+                    _ => "0",
+                })
+                .collect();
+            format!("[{}]", r.join(","))
+        })
+        .collect();
+    format!("[{}]", rows.join(","))
+}

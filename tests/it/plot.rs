@@ -518,23 +518,6 @@ fn fonts_scale_with_the_figure() {
     assert!(heights[1] as f64 > 1.6 * heights[0] as f64, "{heights:?}");
 }
 
-/// K of a chain of n unit masses and unit springs fixed at both ends, inline.
-fn fixed_chain(n: usize) -> String {
-    let rows: Vec<String> = (0..n)
-        .map(|i| {
-            let r: Vec<&str> = (0..n)
-                .map(|j| match i.abs_diff(j) {
-                    0 => "2",
-                    1 => "-1",
-                    _ => "0",
-                })
-                .collect();
-            format!("[{}]", r.join(","))
-        })
-        .collect();
-    format!("[{}]", rows.join(","))
-}
-
 /// A region map of a system draws its modes at the step as points, and counts those outside
 /// each method's stable set: on an undamped fixed chain of n masses (omega_j = 2 sin(j pi /
 /// (2 (n + 1)))), symplectic Euler is stable for dt omega < 2 and RK4 for dt omega < 2 sqrt 2,
@@ -549,7 +532,7 @@ fn a_system_region_map_marks_the_modes_outside_the_stable_set() {
     let mut p = Params::default();
     p.set(
         "stiffness",
-        Value::Matrix(teq::input::parse_matrix("--stiffness", &fixed_chain(n)).unwrap()),
+        Value::Matrix(teq::input::parse_matrix("--stiffness", &super::fixed_chain(n)).unwrap()),
     );
     let eq = AnyEquation::from_name("system", &p).unwrap();
     let scene = Scene::of(&eq, Plane::SecondOrder, dt).unwrap();
@@ -572,7 +555,7 @@ fn a_system_region_map_marks_the_modes_outside_the_stable_set() {
     }
     // The figure says so above each panel.
     let dir = tempfile::tempdir().unwrap();
-    let chain = fixed_chain(n);
+    let chain = super::fixed_chain(n);
     let out = teq()
         .args([
             "plot",
