@@ -252,9 +252,8 @@ pub fn order_varied(
     for eq in eqs {
         eq.require_exact("an order study")?;
     }
-    let rows: Vec<(&Method, usize)> = methods
-        .iter()
-        .flat_map(|m| (0..eqs.len()).map(move |k| (m, k)))
+    let rows: Vec<(usize, usize)> = (0..methods.len())
+        .flat_map(|i| (0..eqs.len()).map(move |k| (i, k)))
         .collect();
     // Under stiffness a Runge-Kutta method's order can fall to its stage order: shown beside.
     let stage: Vec<Option<u32>> = methods
@@ -266,12 +265,9 @@ pub fn order_varied(
         .collect();
     let results = rows
         .par_iter()
-        .map(|&(m, k)| {
-            let mut r = order_one(m, &eqs[k], t_end, counts)?;
-            r.stage_order = methods
-                .iter()
-                .position(|x| std::ptr::eq(x, m))
-                .and_then(|i| stage[i]);
+        .map(|&(i, k)| {
+            let mut r = order_one(&methods[i], &eqs[k], t_end, counts)?;
+            r.stage_order = stage[i];
             r.parameter = Some(Varied {
                 name: name.to_string(),
                 value: values[k],

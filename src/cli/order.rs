@@ -207,17 +207,11 @@ impl Vary {
         counts: &[u64],
         t_end: f64,
     ) -> crate::Result<()> {
-        let b = budget.resolve()?;
         let dt = |n: u64| t_end / n.max(1) as f64;
         let (mut work, mut runs) = (0.0, 0usize);
         for eq in &self.equations {
-            b.check_runs(
-                what,
-                eq,
-                methods
-                    .iter()
-                    .flat_map(|m| counts.iter().map(move |&n| (m, n, dt(n)))),
-            )?;
+            // Each value's runs as any order study's (and their memory)...
+            super::sweep::check_budget(what, budget, methods, eq, counts, t_end)?;
             for m in methods {
                 for &n in counts {
                     work += crate::analysis::budget::run_work_at(m, eq, n, dt(n));
@@ -225,7 +219,8 @@ impl Vary {
                 }
             }
         }
-        b.check(what, work, runs)
+        // ...and all of them together.
+        budget.resolve()?.check(what, work, runs)
     }
 }
 

@@ -483,30 +483,51 @@ fn trajectory_figure(
     })
 }
 
+/// Refuse the order studies of a convergence or order-reduction figure above [`STEP_BUDGET`]:
+/// the steps of `counts` for every method, degree of freedom and (order reduction) each of
+/// `values` values of the varied parameter.
+fn check_steps(
+    p: &Plan,
+    (min, max): (f64, f64),
+    counts: &[u64],
+    values: usize,
+) -> crate::Result<()> {
+    let (n_methods, dof) = (p.n_methods, p.dof);
+    let steps: f64 = counts.iter().map(|&n| n as f64).sum();
+    let work = steps * (n_methods * dof) as f64 * values as f64;
+    if work <= STEP_BUDGET as f64 {
+        return Ok(());
+    }
+    let (per_value, lower) = if values > 1 {
+        (
+            format!(" x {values} values"),
+            "lower --t-end/--periods, --points or N",
+        )
+    } else {
+        (String::new(), "lower --t-end/--periods or --points")
+    };
+    Err(over_budget(
+        "--dt",
+        format!("{}:{}", crate::num::Num(min), crate::num::Num(max)),
+        format!(
+            "{steps:.3e} steps over the step sizes x {n_methods} methods x {dof} degrees of \
+             freedom{per_value} = {work:.3e}, over the budget of {STEP_BUDGET:.0e}; raise MIN, \
+             {lower}"
+        ),
+    ))
+}
+
 /// `teq plot convergence`: a log range of steps, checked against the step budget.
 fn convergence_figure(
     a: &PlotArgs,
     p: &Plan,
     draw: impl FnOnce(&Figure) -> anyhow::Result<()>,
 ) -> anyhow::Result<()> {
-    let (equation, n_methods, dof) = (&p.equation, p.n_methods, p.dof);
+    let equation = &p.equation;
     let t_end = a.time.resolve(equation)?;
     let (min, max, points) = step_sizes(a, equation, "a convergence figure's step range", 0.3, 14)?;
     let counts = step_counts(t_end, min, max, points)?;
-    let steps: f64 = counts.iter().map(|&n| n as f64).sum();
-    let work = steps * (n_methods * dof) as f64;
-    if work > STEP_BUDGET as f64 {
-        return Err(over_budget(
-            "--dt",
-            format!("{}:{}", crate::num::Num(min), crate::num::Num(max)),
-            format!(
-                "{steps:.3e} steps over the step sizes x {n_methods} methods x {dof} degrees \
-                 of freedom = {work:.3e}, over the budget of {STEP_BUDGET:.0e}; raise MIN, \
-                 lower --t-end/--periods or --points"
-            ),
-        )
-        .into());
-    }
+    check_steps(p, (min, max), &counts, 1)?;
     let report = order(&p.methods, equation, t_end, &counts)?;
     draw(&Figure::Convergence(&report))
 }
@@ -533,23 +554,7 @@ fn order_reduction_figure(
     let (min, max, points) =
         step_sizes(a, first, "an order-reduction figure's step range", 0.3, 14)?;
     let counts = step_counts(t_end, min, max, points)?;
-    let steps: f64 = counts.iter().map(|&n| n as f64).sum();
-    let work = steps * (p.n_methods * p.dof) as f64 * vary.values.len() as f64;
-    if work > STEP_BUDGET as f64 {
-        return Err(over_budget(
-            "--dt",
-            format!("{}:{}", crate::num::Num(min), crate::num::Num(max)),
-            format!(
-                "{steps:.3e} steps over the step sizes x {} methods x {} degrees of freedom x \
-                 {} values = {work:.3e}, over the budget of {STEP_BUDGET:.0e}; raise MIN, \
-                 lower --t-end/--periods, --points or N",
-                p.n_methods,
-                p.dof,
-                vary.values.len()
-            ),
-        )
-        .into());
-    }
+    check_steps(p, (min, max), &counts, vary.values.len())?;
     let report = order_varied(
         &p.methods,
         vary.name,
