@@ -50,6 +50,18 @@ impl Analyzer<'_> {
             .reduce(f64::max)
     }
 
+    /// rho_inf by the theory where the method has a closed form for it (the generalized-alpha
+    /// family, [`Self::alpha_rho_inf_theory`]; a two-step method, [`theory::multistep_rho_inf`]);
+    /// labelled theory beside the measured value, never used for it.
+    pub(super) fn theory_rho_inf(&self) -> Option<f64> {
+        self.method
+            .alpha()
+            .and_then(|p| self.alpha_rho_inf_theory(p))
+            .or_else(|| {
+                theory::multistep_rho_inf(self.method, self.modes().iter().map(|m| &m.kind))
+            })
+    }
+
     /// rho_inf of the decaying modes, extrapolated from two large scaled steps.
     pub(super) fn rho_inf(&self) -> Result<Option<(f64, String)>> {
         let mut best: Option<(f64, String)> = None;

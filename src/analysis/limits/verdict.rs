@@ -6,7 +6,6 @@ use super::{
     Analyzer, Boundary, Governed, Limit, LimitKind, MONO_STEPS, Property, SIMULATED_TOL,
     TWO_WAYS_TOL, TwoWays,
 };
-use crate::analysis::theory;
 use crate::error::Result;
 use crate::num::field as num;
 
@@ -95,12 +94,7 @@ impl Analyzer<'_> {
             } else {
                 (None, None)
             };
-        let theory_rho_inf = rho_inf
-            .and(self.method.alpha())
-            .and_then(|p| self.alpha_rho_inf_theory(p))
-            .or(rho_inf.and_then(|_| {
-                theory::multistep_rho_inf(self.method, self.modes().iter().map(|m| &m.kind))
-            }));
+        let theory_rho_inf = rho_inf.and_then(|_| self.theory_rho_inf());
         if p == Property::Stability
             && let Some(note) = self.theory_note()
         {
