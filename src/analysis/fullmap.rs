@@ -24,8 +24,8 @@
 //! **Free modes.** A free (rigid-body) mode has the Jacobian eigenvalue 0 in a Jordan block
 //! (`x0 + v0 t`): its map `[[1, h], [0, 1]]` is the exact solution's own, so a defective cluster
 //! at `mu = 1` is instability only where it lacks more eigenvectors than the exact flow does
-//! there ([`zero_deficiency`] of the Jacobian: the number of its Jordan blocks at 0 of size two
-//! or more). Every consistent method maps `lambda = 0` to `mu = 1`, so this is the only unit
+//! there ([`zero_deficiency`] of the Jacobian: the algebraic multiplicity of its eigenvalue 0
+//! less the geometric one, 1 per rigid mode, 2 for a nilpotent block of size three). Every consistent method maps `lambda = 0` to `mu = 1`, so this is the only unit
 //! eigenvalue the exact solution's structure excuses; a defective eigenvalue anywhere else on
 //! the unit circle is instability.
 //!
@@ -114,13 +114,14 @@ pub fn full_map(method: &Method, eq: &AnyEquation, dt: f64) -> Result<Option<Ful
     full_map_with(method, eq, dt, free_blocks(eq))
 }
 
-/// The number of Jordan blocks at 0 (of size two or more) of `eq`'s Jacobian: the free modes
-/// whose map may be defective at 1 (see the module documentation).
+/// The deficiency of the eigenvalue 0 of `eq`'s Jacobian ([`zero_deficiency`]): how many
+/// eigenvectors the exact flow itself lacks at 1, which a method's map may lack too (see the
+/// module documentation).
 pub fn free_blocks(eq: &AnyEquation) -> usize {
     eq.jacobian_matrix().map_or(0, |j| zero_deficiency(&j))
 }
 
-/// [`full_map`] with the exact flow's `free` Jordan blocks at 1 given.
+/// [`full_map`] with the exact flow's deficiency `free` at 1 given.
 pub fn full_map_with(
     method: &Method,
     eq: &AnyEquation,
@@ -160,8 +161,8 @@ pub fn full_map_with(
     })
 }
 
-/// The number of Jordan blocks of size two or more at the eigenvalue 0 of `j` (see
-/// [`crate::linalg::free::zero_structure`]): for a system, the free modes that `D` leaves
+/// The deficiency (algebraic less geometric multiplicity) of the eigenvalue 0 of `j` (see
+/// [`crate::linalg::free::zero_structure`]): for a system, one per free mode that `D` leaves
 /// undamped.
 pub fn zero_deficiency(j: &DMatrix<f64>) -> usize {
     crate::linalg::free::zero_structure(j).1
@@ -378,8 +379,15 @@ fn unit_circle(a: &DMatrix<f64>, eig: &[Complex<f64>], tol: f64, free: usize) ->
     };
     let n = a.nrows();
     let scale = a.amax().max(1.0);
-    // A Jordan block `[[1, h], [0, 1]]` splits by about `sqrt(eps h)` in `f64`.
-    let width = 1e-6f64.max(2e-7 * scale.sqrt());
+    // A Jordan block `[[1, h], [0, 1]]` splits by about `sqrt(eps h)` in `f64`; a block of
+    // size b by `(eps h)^(1/b)`, and the exact flow's blocks at 1 have size at most `free + 1`
+    // (a nilpotent block of size three splits by about 6e-6 at h = 1).
+    let width = if free >= 2 {
+        let b = (free + 1) as f64;
+        1e-6f64.max(8.0 * (f64::EPSILON * scale).powf(1.0 / b))
+    } else {
+        1e-6f64.max(2e-7 * scale.sqrt())
+    };
     let index: Vec<usize> = (0..eig.len())
         .filter(|&i| (eig[i].norm() - 1.0).abs() <= width)
         .collect();

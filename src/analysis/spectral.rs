@@ -211,7 +211,22 @@ pub fn mode_map_in<T: Real>(method: &Method, mode: &ModeKind, s: f64) -> Result<
         with_stepper!(st, st => match probe_counted(e, &mut st, s) {
             Ok((a, m, cached, counts)) => {
                 let explicit = counts.linear_solves == 0 && counts.factorizations == 0;
-                let map = analyze(&a, m, cached, s_round, unit.neutral(), explicit);
+                let mut map = analyze(&a, m, cached, s_round, unit.neutral(), explicit);
+                // The a-priori bound decides where it is tight enough; where the verdict rests on
+                // it (a growth within it, or eigenvalues it cannot place) and the probe's number
+                // type can hold the cancellation it assumes, the rounding is measured.
+                let rests_on_bound = map.excess.abs() <= map.tol || map.tol > RESOLVED;
+                let holds_cancellation = (1.0 + s) * (1.0 + s_eff) * T::EPS < 1e-6;
+                if rests_on_bound && holds_cancellation && T::EPS < 1e-20 {
+                    let alpha = a.iter().fold(1.0f64, |mx, v| mx.max(v.to_f64().abs()));
+                    let prior = entry_rounding(T::EPS, s_round, alpha, explicit);
+                    let undamped = entry_rounding(T::EPS, s, alpha, explicit);
+                    if let Some(e) = posterior_rounding(method, e, s, &a, alpha, undamped)
+                        && e < prior
+                    {
+                        map = analyze_bounded(&a, m, cached, e, unit.neutral());
+                    }
+                }
                 if (map.tol > RESOLVED || map.unresolved)
                     && s > 1.0
                     && (m == 2 || m == 3)
@@ -225,6 +240,50 @@ pub fn mode_map_in<T: Real>(method: &Method, mode: &ModeKind, s: f64) -> Result<
             Err(_) => Ok(None),
         })
     })
+}
+
+/// How far the measured rounding of the double-double entries is trusted: the bound taken is
+/// this many times the estimate.
+const POSTERIOR_SAFETY: f64 = 1e3;
+
+/// The rounding of a double-double probe's entries `a`, measured rather than bounded a priori:
+/// the same map probed in `f64` differs from `a` by the `f64` rounding, `C u64` times the
+/// amplification the step applies to it; the double-double entries carry the same
+/// amplification of `u_dd`, about `4.4e-16` times the difference. The a-priori bound
+/// ([`entry_rounding`]) assumes every term of size `(1 + s)(1 + s d)` cancels, which a step
+/// need not do: Backward Euler on a mode damped at `d = 1e6` at `s = 2e8` has entries known to
+/// about 1e-30, bounded by 1e-2, and was called non-monotone there. None when the `f64` probe
+/// has lost its digits (a difference beyond 1e-3 of the entries: the linear model of rounding
+/// no longer holds) or cannot step; the a-priori bound stands then. Never below `floor`, the
+/// a-priori bound of the step without its damping factor (`(1 + s)^2` for `(1 + s)(1 + s d)`):
+/// only the cancellation of the damping terms is measured, so an undamped mode's verdicts,
+/// and a neutral eigenvalue 1 at huge steps, keep their bound. Asked only where the
+/// probe's type holds the cancellation the a-priori bound assumes (`(1 + s)(1 + s d) u_dd <
+/// 1e-6`): beyond, both probes can lose the same digits (the trapezoidal rule's `v0 + h a0 / 2`
+/// at `s d = 1e98` rounds alike in both) and their agreement proves nothing.
+fn posterior_rounding<E: Equation, T: Real>(
+    method: &Method,
+    eq: &E,
+    s: f64,
+    a: &[T],
+    alpha: f64,
+    floor: f64,
+) -> Option<f64> {
+    let st = method.stepper::<_, f64>(eq).ok()?;
+    let a64 = with_stepper!(st, st => probe(eq, &mut st, s).ok()?.0);
+    if a64.len() != a.len() {
+        return None;
+    }
+    let diff = a
+        .iter()
+        .zip(&a64)
+        .map(|(x, y)| (*x - T::from_f64(*y)).abs().to_f64())
+        .fold(0.0f64, f64::max);
+    if !diff.is_finite() || diff > 1e-3 * alpha {
+        return None;
+    }
+    let ratio = T::EPS / (f64::EPSILON / 2.0);
+    Some((POSTERIOR_SAFETY * ratio * diff).max(floor))
 }
 
 /// A map whose entries are known to better than this (relative to 1) places its eigenvalues;
@@ -420,11 +479,22 @@ pub fn analyze<T: Real>(
     neutral: bool,
     explicit: bool,
 ) -> ModeMap {
+    let alpha = a.iter().fold(1.0f64, |mx, v| mx.max(v.to_f64().abs()));
+    analyze_bounded(
+        a,
+        m,
+        cached,
+        entry_rounding(T::EPS, s, alpha, explicit),
+        neutral,
+    )
+}
+
+/// [`analyze`] with the rounding bound `e` of every entry given.
+fn analyze_bounded<T: Real>(a: &[T], m: usize, cached: usize, e: f64, neutral: bool) -> ModeMap {
     if a.iter().any(|v| !v.is_finite()) || m == 0 || m > 4 || (m == 4 && cached != 0) {
         return ModeMap::unbounded();
     }
     let alpha = a.iter().fold(1.0f64, |mx, v| mx.max(v.to_f64().abs()));
-    let e = entry_rounding(T::EPS, s, alpha, explicit);
     if m == 4 {
         return full_quartic(a, e, alpha, neutral);
     }

@@ -31,10 +31,22 @@ pub fn map(method: &Method, mode: &ModeKind, s: f64) -> Option<ModeMap> {
     let unit = mode.normalized()?;
     if let Some(t) = method.tableau() {
         let lambdas = jacobian_eigenvalues(&unit);
+        let fast = lambdas.iter().map(|l| l.norm()).fold(1.0, f64::max);
         let (sd, mut excess) = (Dd::from_f64(s), f64::NEG_INFINITY);
         let mut eig = Vec::new();
+        // The rounding of R measured against its f64 value, as for the probed maps (see
+        // `spectral::posterior_rounding`): None once f64 has lost its digits.
+        let mut measured = Some(0.0f64);
         for l in &lambdas {
             let (re, im) = t.stability_function_dd(sd * dd(l.re), sd * dd(l.im))?;
+            let r64 = t.stability_function(Complex::new(s * l.re, s * l.im));
+            measured = match (measured, r64) {
+                (Some(m), Some(r)) => {
+                    let diff = (re - dd(r.re)).abs().to_f64() + (im - dd(r.im)).abs().to_f64();
+                    (diff.is_finite() && diff <= 1e-3).then_some(m.max(diff))
+                }
+                _ => None,
+            };
             let m2 = re * re + im * im;
             excess = excess.max(((m2 - Dd::one()) / (m2.sqrt() + Dd::one())).to_f64());
             eig.push(Complex::new(re.to_f64(), im.to_f64()));
@@ -52,7 +64,17 @@ pub fn map(method: &Method, mode: &ModeKind, s: f64) -> Option<ModeMap> {
             double,
             // R(hJ) of a Jordan block J is a Jordan block wherever R' does not vanish.
             defective: double,
-            tol: TOL * (1.0 + s).powi(2),
+            // `1 + z b^T (I - z A)^-1 e` cancels terms of size `|z|` to O(1): the rounding
+            // grows with the largest `s |lambda|` (a mode damped at d = 1e14 at s = 382 read
+            // the trapezoidal rule as unstable), as the measured maps' does.
+            tol: {
+                let prior = TOL * (1.0 + s) * (1.0 + s * fast);
+                measured.map_or(prior, |diff| {
+                    prior.min(
+                        1e3 * (Dd::EPS / (f64::EPSILON / 2.0)) * diff + TOL * (1.0 + s).powi(2),
+                    )
+                })
+            },
             modulus2_minus_1: None,
             unresolved: false,
             eigenvalues: eig,
@@ -88,14 +110,47 @@ pub fn jacobian_eigenvalues(mode: &ModeKind) -> Vec<Complex<f64>> {
         ModeKind::First { re, im: 0.0 } => vec![Complex::new(re, 0.0)],
         ModeKind::First { re, im } => vec![Complex::new(re, im), Complex::new(re, -im)],
         ModeKind::Second { k, d } => {
-            let r = 2.0 * k.sqrt();
-            let disc = Complex::new(0.25 * (d - r) * (d + r), 0.0).sqrt();
-            vec![
-                Complex::new(-0.5 * d, 0.0) + disc,
-                Complex::new(-0.5 * d, 0.0) - disc,
-            ]
+            // The roots of mu^2 + d mu + k, without squaring d (it may be 1e300) and without
+            // cancellation: the larger real root first, the other from the product k. With
+            // `-d/2 + sqrt(d^2/4 - k)` the slow root of d = 1e10, k = 1 was 0 (it is -1e-10),
+            // and the scan of that mode ended at 1e-4 instead of 1e13, where Newmark(0.1, 0.5)
+            // was called unconditionally stable (it is stable to 2.582 at every d).
+            let (h, w) = (0.5 * d.abs(), k.sqrt());
+            if h > w {
+                let fast = -d.signum() * (h + h * ((1.0 - w / h) * (1.0 + w / h)).sqrt());
+                vec![Complex::new(k / fast, 0.0), Complex::new(fast, 0.0)]
+            } else {
+                let im = ((w - h) * (w + h)).sqrt();
+                vec![Complex::new(-0.5 * d, im), Complex::new(-0.5 * d, -im)]
+            }
         }
     }
+}
+
+/// Newmark's stability limit on a damped mode in closed form, as a scaled step (infinite when
+/// unconditional); None for other methods, a mode without stiffness, or `gamma < 1/2`. With
+/// `xi = d / (2 sqrt k)` (Hughes, *The Finite Element Method*, 9.1.4): unconditional for
+/// `2 beta >= gamma >= 1/2`, else `Omega_crit = (xi (gamma - 1/2) + sqrt(gamma/2 - beta +
+/// xi^2 (gamma - 1/2)^2)) / (gamma/2 - beta)`. Damping does not move the limit at `gamma = 1/2`
+/// and raises it with `gamma > 1/2`. Written out rather than scanned from the one-step matrix:
+/// on a heavily damped mode (`d = 1e10`) the matrix's growth `|mu| - 1 ~ 1/d` is below the
+/// rounding bound of its entries, and the scan called the pair unconditionally stable.
+pub fn newmark_critical(method: &Method, mode: &ModeKind) -> Option<f64> {
+    let Scheme::Newmark { beta, gamma } = method.scheme else {
+        return None;
+    };
+    let ModeKind::Second { k: 1.0, d } = mode.normalized()? else {
+        return None;
+    };
+    if gamma < 0.5 || !d.is_finite() || d < 0.0 {
+        return None;
+    }
+    let c = 0.5 * gamma - beta;
+    if c <= 0.0 {
+        return Some(f64::INFINITY);
+    }
+    let a = 0.5 * d * (gamma - 0.5);
+    Some((a + c.sqrt().hypot(a)) / c)
 }
 
 type M2<T> = [[T; 2]; 2];

@@ -1053,7 +1053,17 @@ impl Equation for SecondOrder {
         }
         let rates: Vec<f64> = modes.iter().filter_map(|m| m.kind.rate()).collect();
         let stiffest = rates.iter().copied().fold(0.0, f64::max);
-        let softest = rates.iter().copied().fold(f64::INFINITY, f64::min);
+        // The header's omegas are the modes' undamped frequencies: a free mode's rate is its
+        // damping (a coupled free-free chain's rigid mode has `d = phi^T D phi`), not an omega.
+        let omega = |k: &ModeKind| match *k {
+            ModeKind::Second { k, .. } => (k > 0.0).then(|| k.sqrt()),
+            ModeKind::First { .. } => k.rate(),
+        };
+        let omegas: Vec<f64> = modes.iter().filter_map(|m| omega(&m.kind)).collect();
+        let free = modes
+            .iter()
+            .filter(|m| matches!(m.kind, ModeKind::Second { k, .. } if k == 0.0))
+            .count();
         let slowest = modes
             .iter()
             .filter_map(|m| m.kind.oscillation().map(|o| o.0))
@@ -1094,7 +1104,7 @@ impl Equation for SecondOrder {
                     "dense"
                 },
                 self.k.nnz(),
-                omega_range(softest, stiffest),
+                omega_range(&omegas, free),
             ),
             parameters: params(&[
                 ("n", json!(self.n)),
@@ -1112,13 +1122,24 @@ impl Equation for SecondOrder {
     }
 }
 
-/// The header's range of mode rates, `omega from A to B`, or what there is when no mode has a
-/// rate (every mode free).
-fn omega_range(softest: f64, stiffest: f64) -> String {
+/// The header's range of the modes' undamped frequencies, `omega from A to B`, with the free
+/// (rigid-body) modes counted, or what there is when no mode has a frequency.
+fn omega_range(omegas: &[f64], free: usize) -> String {
     use crate::num::field::human;
+    let stiffest = omegas.iter().copied().fold(0.0, f64::max);
+    let softest = omegas.iter().copied().fold(f64::INFINITY, f64::min);
+    let free_text = match free {
+        0 => String::new(),
+        1 => " and 1 free mode".to_string(),
+        n => format!(" and {n} free modes"),
+    };
     if !(softest.is_finite() && stiffest > 0.0) {
         "omega = 0 for every mode (all free)".to_string()
     } else {
-        format!("omega from {} to {}", human(softest), human(stiffest))
+        format!(
+            "omega from {} to {}{free_text}",
+            human(softest),
+            human(stiffest)
+        )
     }
 }

@@ -49,53 +49,69 @@ pub fn zero_rounding_modes(
     }
 }
 
-/// The structure of the eigenvalue 0 of `j`: `(dim ker j, its Jordan blocks of size two or
-/// more)`. With `N` a basis of the null space and `U` one of the left null space (singular
-/// vectors of singular values below `1e-9 ||j||`), a null vector `N c` starts a chain of
-/// length two exactly when it is in the range of `j`, that is when `U^T N c = 0`; so the
-/// count of blocks is `dim ker(U^T N)`. For a system `J = [[0, I], [-M^-1 K, -M^-1 D]]` the
-/// blocks are the free modes that `D` leaves undamped (`Z^T D Z` singular on the null space
-/// `Z` of K): 1 per rigid mode of an undamped or stiffness-proportionally damped chain, 0 with
-/// mass-proportional damping. Longer chains (a nilpotent block of size three) count once.
+/// The structure of the eigenvalue 0 of `j`: `(dim ker j, deficiency)`, the deficiency being
+/// the algebraic multiplicity of 0 less its geometric one (the sum over its Jordan blocks of
+/// their size less one: the power of `t` the exact flow `exp(t j)` grows by, summed). The nested
+/// null spaces `ker j^k` are found without forming powers of `j` (whose entries `||j||^k` would
+/// drown a soft mode): with `B` an orthonormal basis of `ker j^(k-1)`, `ker j^k` is the null
+/// space of `(I - B B^T) j`, from its singular values below `1e-9 ||j||`. The sequence stops
+/// when a dimension repeats. For a system `J = [[0, I], [-M^-1 K, -M^-1 D]]` the blocks are the
+/// free modes that `D` leaves undamped (`Z^T D Z` singular on the null space `Z` of K), each of
+/// size two: a deficiency of 1 per rigid mode of an undamped or stiffness-proportionally damped
+/// chain, 0 with mass-proportional damping. A nilpotent block of size three (a vanishing third
+/// derivative as a first-order system) has deficiency 2: its flow grows as `t^2`, and a method
+/// whose map has the same Jordan block at 1 reproduces it.
 pub fn zero_structure(j: &DMatrix<f64>) -> (usize, usize) {
     let n = j.nrows();
     let scale = j.amax();
     if n == 0 || n != j.ncols() || j.iter().any(|v| !v.is_finite()) || scale == 0.0 {
         return (0, 0);
     }
-    let Some(svd) = super::svd(&(j / scale)) else {
-        return (0, 0);
-    };
-    let (Some(u), Some(vt)) = (&svd.u, &svd.v_t) else {
-        return (0, 0);
-    };
-    let null: Vec<usize> = (0..n).filter(|&i| svd.singular_values[i] <= 1e-9).collect();
-    if null.is_empty() {
-        return (0, 0);
+    let js = j / scale;
+    let mut basis = DMatrix::<f64>::zeros(n, 0);
+    let mut dims: Vec<usize> = Vec::new();
+    while dims.len() < n {
+        let m = if basis.ncols() == 0 {
+            js.clone()
+        } else {
+            &js - &basis * (basis.transpose() * &js)
+        };
+        let Some(svd) = super::svd(&m) else {
+            break;
+        };
+        let Some(vt) = &svd.v_t else {
+            break;
+        };
+        let null: Vec<usize> = (0..svd.singular_values.len())
+            .filter(|&i| svd.singular_values[i] <= 1e-9)
+            .collect();
+        if null.len() <= dims.last().copied().unwrap_or(0) {
+            break;
+        }
+        basis = DMatrix::from_fn(n, null.len(), |r, c| vt[(null[c], r)]);
+        dims.push(null.len());
     }
-    let c = DMatrix::from_fn(null.len(), null.len(), |r, k| {
-        let (ur, vk) = (null[r], null[k]);
-        (0..n).map(|i| u[(i, ur)] * vt[(vk, i)]).sum::<f64>()
-    });
-    let rank = super::singular_values(&c).map_or(0, |sv| sv.iter().filter(|&&s| s > 1e-6).count());
-    (null.len(), null.len() - rank)
+    match (dims.first(), dims.last()) {
+        (Some(&first), Some(&last)) => (first, last - first),
+        _ => (0, 0),
+    }
 }
 
 /// Set to exactly 0 the computed eigenvalues of `j` that are its eigenvalue 0 in rounding: the
-/// `dim ker + blocks` of smallest modulus ([`zero_structure`]: the algebraic multiplicity of 0
-/// when its Jordan blocks have size at most two), each only when within `1e-6 ||j||`. A Jordan
+/// `dim ker + deficiency` of smallest modulus ([`zero_structure`]: the algebraic multiplicity
+/// of 0), each only when within `1e-6 ||j||`. A Jordan
 /// block of size two at 0 splits under rounding into a pair `+-sqrt(eps ||j||)` (a free-free
 /// chain with non-proportional damping: `+6.5e-16 +- 1.9e-8 i` on 6 masses), and a real part
 /// above 0 made every Runge-Kutta method "never stable" on the Jacobian's eigenvalues.
 pub fn snap_zero_eigenvalues(j: &DMatrix<f64>, eig: &mut [Complex<f64>]) {
-    let (null, blocks) = zero_structure(j);
+    let (null, deficiency) = zero_structure(j);
     if null == 0 {
         return;
     }
     let radius = 1e-6 * j.amax();
     let mut order: Vec<usize> = (0..eig.len()).collect();
     order.sort_by(|&a, &b| eig[a].norm().total_cmp(&eig[b].norm()));
-    for &i in order.iter().take(null + blocks) {
+    for &i in order.iter().take(null + deficiency) {
         if eig[i].norm() <= radius {
             eig[i] = Complex::new(0.0, 0.0);
         }
@@ -133,6 +149,27 @@ mod tests {
         let mut eig = [Complex::new(-1e-7, 0.0), Complex::new(-1.0, 0.0)];
         snap_zero_eigenvalues(&j, &mut eig);
         assert_eq!(eig[0], Complex::new(-1e-7, 0.0));
+    }
+
+    #[test]
+    fn nested_null_spaces_give_the_deficiency_of_every_block_size() {
+        // A nilpotent block of size three and a decaying -1: dim ker 1, deficiency 2.
+        let mut j = DMatrix::zeros(4, 4);
+        j[(0, 1)] = 1.0;
+        j[(1, 2)] = 1.0;
+        j[(3, 3)] = -1.0;
+        assert_eq!(zero_structure(&j), (1, 2));
+        // Two blocks of size two and one of size one: dim ker 3, deficiency 2.
+        let mut j = DMatrix::zeros(5, 5);
+        j[(0, 1)] = 3.0;
+        j[(2, 3)] = 1e-3;
+        assert_eq!(zero_structure(&j), (3, 2));
+        // Graded scales do not drown a soft eigenvalue: [[0, 1e8], [0, 0]] + [-1].
+        let j = DMatrix::from_row_slice(3, 3, &[0.0, 1e8, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0]);
+        assert_eq!(zero_structure(&j), (1, 1));
+        // A size-four block: deficiency 3.
+        let j = DMatrix::from_fn(4, 4, |r, c| if c == r + 1 { 1.0 } else { 0.0 });
+        assert_eq!(zero_structure(&j), (1, 3));
     }
 
     #[test]

@@ -102,10 +102,21 @@ pub fn describe(kind: LimitKind, value: Option<f64>) -> String {
     }
 }
 
-fn theory(l: &Limit) -> String {
+fn theory(l: &Limit, rate: Option<f64>) -> String {
     match l.theory_kind {
-        Some(k) => describe(k, l.theory_scaled),
+        Some(k) => describe(k, in_equation_units(l, l.theory_scaled, rate)),
         None => "-".into(),
+    }
+}
+
+/// A figure of `l` in its governing mode's scaled step, in the equation's (`dt * rate`, the
+/// unit of the table's header and of the simulated figures): on a system governed by a soft
+/// mode the two differ by the ratio of the rates (a 7-mass chain with `--rayleigh 5,0`:
+/// Forward Euler's 0.157 of mode 1 is 0.790 at the system's rate).
+fn in_equation_units(l: &Limit, value: Option<f64>, rate: Option<f64>) -> Option<f64> {
+    match (rate, l.mode_rate) {
+        (Some(r), Some(m)) if m > 0.0 && m.is_finite() => value.map(|v| v / m * r),
+        _ => value,
     }
 }
 
@@ -113,6 +124,7 @@ impl Report for LimitsReport {
     type Row = LimitsRow;
 
     fn csv_rows(&self) -> Vec<LimitsRow> {
+        let rate = self.equation.rate;
         self.results
             .iter()
             .map(|r| {
@@ -122,18 +134,23 @@ impl Report for LimitsReport {
                     method: r.method.clone(),
                     stability_kind: r.stability.kind,
                     stability_dt: r.stability.dt,
-                    stability_scaled: r.stability.scaled,
+                    stability_scaled: in_equation_units(&r.stability, r.stability.scaled, rate),
                     stability_mode: r.stability.mode.clone(),
                     stability_simulated_kind: r.stability.simulated_kind,
                     stability_simulated_scaled: r.stability.simulated_scaled,
-                    stability_theory_scaled: r.stability.theory_scaled,
+                    stability_theory_scaled: in_equation_units(
+                        &r.stability,
+                        r.stability.theory_scaled,
+                        rate,
+                    ),
                     float_growth_scaled: r.stability.float_growth_scaled,
                     rho_inf: r.stability.rho_inf,
                     rho_inf_mode: r.stability.rho_inf_mode.clone(),
                     monotonicity_kind: m.map(|m| m.kind),
-                    monotonicity_scaled: m.and_then(|m| m.scaled),
+                    monotonicity_scaled: m.and_then(|m| in_equation_units(m, m.scaled, rate)),
                     monotonicity_simulated_scaled: m.and_then(|m| m.simulated_scaled),
-                    monotonicity_theory_scaled: m.and_then(|m| m.theory_scaled),
+                    monotonicity_theory_scaled: m
+                        .and_then(|m| in_equation_units(m, m.theory_scaled, rate)),
                     ssp_bound_scaled: m.and_then(|m| m.ssp_bound_scaled),
                     damping_dt: d.map(|d| d.dt),
                     spectral_radius: d.map(|d| d.spectral_radius),
@@ -189,7 +206,8 @@ impl Report for LimitsReport {
         ]);
         t.title
             .push(format!("teq limits: {}", self.equation.description));
-        let unit = match self.equation.rate {
+        let rate = self.equation.rate;
+        let unit = match rate {
             Some(_) => {
                 "scaled dt = dt * rate (rate = ".to_string() + &human_opt(self.equation.rate) + ")"
             }
@@ -203,19 +221,22 @@ impl Report for LimitsReport {
             t.rows.push(vec![
                 r.method.clone(),
                 match s.scaled {
-                    Some(v) => describe(s.kind, Some(v)),
+                    Some(v) => describe(s.kind, in_equation_units(s, Some(v), rate)),
                     None => describe(s.kind, s.simulated_scaled),
                 },
                 s.simulated_kind
                     .map(|k| describe(k, s.simulated_scaled))
                     .unwrap_or("-".into()),
-                theory(s),
+                theory(s, rate),
                 human_opt(s.rho_inf),
-                m.map(|m| describe(m.kind, m.scaled.or(m.simulated_scaled)))
-                    .unwrap_or("-".into()),
+                m.map(|m| {
+                    let measured = in_equation_units(m, m.scaled, rate);
+                    describe(m.kind, measured.or(m.simulated_scaled))
+                })
+                .unwrap_or("-".into()),
                 m.and_then(|m| m.simulated_kind.map(|k| describe(k, m.simulated_scaled)))
                     .unwrap_or("-".into()),
-                m.map(theory).unwrap_or("-".into()),
+                m.map(|m| theory(m, rate)).unwrap_or("-".into()),
                 human_opt(r.ssp_coefficient),
                 human_opt(m.and_then(|m| m.ssp_bound_scaled)),
                 human_opt(d.and_then(|d| d.damping_ratio)),

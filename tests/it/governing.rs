@@ -564,3 +564,122 @@ fn a_stable_methods_are_unconditional_on_coupled_free_free_chains() {
         }
     }
 }
+
+/// Newmark(beta, gamma) on `a = -x - d v`: Hughes' critical `h omega` with `xi = d / 2`,
+/// written out here (not read from teq's theory).
+fn hughes(beta: f64, gamma: f64, d: f64) -> f64 {
+    let xi = d / 2.0;
+    let c = gamma / 2.0 - beta;
+    (xi * (gamma - 0.5) + (c + (xi * (gamma - 0.5)).powi(2)).sqrt()) / c
+}
+
+#[test]
+fn heavily_damped_modes_are_scanned_to_their_slow_root() {
+    // The slow root of mu^2 + d mu + 1 is -1/d; formed as -d/2 + sqrt(d^2/4 - 1) it was 0 from
+    // d ~ 1e9, the scan of that mode ended at 1e-4, and Newmark(0.1, 0.5), stable to 2.582 at
+    // every d, was called unconditionally stable at d = 1e10.
+    // With gamma > 1/2 the limit itself grows as d (5e4 at d = 1e5), where the growth near it
+    // is below the probe's rounding over a stretch (docs/limits.md): those are held to d = 1e3.
+    let gamma_half = [0.5, 3.0, 1e2, 1e4, 1e7, 1e9, 1e10, 1e11, 1e14];
+    let gamma_above = [0.5, 3.0, 1e2, 1e3];
+    for (beta, gamma) in [(0.1, 0.5), (0.0, 0.5), (0.1, 0.6), (0.05, 0.55)] {
+        let name = format!("newmark(beta={beta},gamma={gamma})");
+        let ds: &[f64] = if gamma == 0.5 {
+            &gamma_half
+        } else {
+            &gamma_above
+        };
+        for &d in ds {
+            let p = Params {
+                k: Some(1.0),
+                d: Some(d),
+                ..Params::default()
+            };
+            let eq = AnyEquation::from_name("oscillator", &p).unwrap();
+            let l = Analyzer::new(&method(&name), &eq).stability(false).unwrap();
+            let want = hughes(beta, gamma, d);
+            let what = format!("{name} at d = {d}: {l:?}");
+            assert_eq!(l.kind, LimitKind::Conditional, "{what}");
+            let got = l.scaled.unwrap();
+            assert!(
+                (got / want - 1.0).abs() < 1e-6,
+                "{what}: {got} against {want}"
+            );
+            let theory = l.theory_scaled.unwrap();
+            assert!(
+                (theory / want - 1.0).abs() < 1e-12,
+                "{what}: theory {theory}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_limits_table_is_in_the_equations_scaled_step() {
+    // Mode 1 governs Forward Euler on a 7-mass chain with D = 5 M: its limit 0.40247 in dt is
+    // 0.157 in mode 1's own scaled step and 0.790 at the system's rate (1.962), the unit of the
+    // table's header and of the simulated column.
+    let k = tridiag(7, 2.0, -1.0, 2.0);
+    let w = omegas(7);
+    let rate = w[6];
+    let want = fe_mode(w[0], 5.0) * rate;
+    let out = crate::teq()
+        .args(["limits", "-m", "fe", "-e", "system", "--stiffness", &k])
+        .args(["--rayleigh", "5,0", "-f", "csv"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut rows = csv::Reader::from_reader(text.as_bytes());
+    let head = rows.headers().unwrap().clone();
+    let row = rows.records().next().unwrap().unwrap();
+    let col = |name: &str| -> f64 {
+        let i = head.iter().position(|h| h == name).unwrap();
+        row[i].parse().unwrap()
+    };
+    for name in ["stability_scaled", "stability_theory_scaled"] {
+        let got = col(name);
+        assert!(
+            (got / want - 1.0).abs() < 1e-8,
+            "{name}: {got} against {want}"
+        );
+    }
+    assert!((col("stability_dt") * rate / want - 1.0).abs() < 1e-8);
+    // FE's SSP bound (C = 1) is its own monotone limit, in the same unit.
+    let mono = col("monotonicity_scaled");
+    assert!((col("ssp_bound_scaled") / mono - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn a_nilpotent_block_of_size_three_is_the_exact_flows_own() {
+    // y''' = 0 beside a decaying -1: exp(hJ) has a Jordan block of size three at 1 (growth t^2),
+    // which every consistent method's map has too. The -1 decides: Forward Euler and Heun
+    // 2, RK4 2.785293563405282, the A-stable methods unconditional.
+    let j = "[[0,1,0,0],[0,0,1,0],[0,0,0,0],[0,0,0,-1]]";
+    let p = Params {
+        jacobian: Some(parse_matrix("--jacobian", j).unwrap()),
+        ..Params::default()
+    };
+    let eq = AnyEquation::from_name("linear", &p).unwrap();
+    for (name, want) in [
+        ("forward-euler", Some(2.0)),
+        ("heun", Some(2.0)),
+        ("rk4", Some(2.785_293_563_405_282)),
+        ("trapezoidal", None),
+        ("backward-euler", None),
+    ] {
+        let l = Analyzer::new(&method(name), &eq).stability(false).unwrap();
+        match want {
+            Some(w) => {
+                assert_eq!(l.kind, LimitKind::Conditional, "{name}: {l:?}");
+                let dt = l.dt.unwrap();
+                assert!((dt / w - 1.0).abs() < 1e-6, "{name}: {dt} against {w}");
+            }
+            None => assert_eq!(l.kind, LimitKind::Unconditional, "{name}: {l:?}"),
+        }
+    }
+}

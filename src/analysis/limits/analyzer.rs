@@ -252,6 +252,15 @@ impl<'a> Analyzer<'a> {
     /// The closed-form boundary of the governing mode, for the theory column.
     pub(super) fn theory_boundary(&self, i: usize, p: Property) -> Result<Option<Boundary>> {
         let mode = self.modes()[i].kind;
+        if p == Property::Stability
+            && let Some(s) = theory::newmark_critical(self.method, &mode)
+        {
+            return Ok(Some(if s.is_finite() {
+                Boundary::At(s)
+            } else {
+                Boundary::Unconditional
+            }));
+        }
         if theory::map(self.method, &mode, 1.0).is_none() {
             return Ok(None);
         }
@@ -413,7 +422,9 @@ impl<'a> Analyzer<'a> {
         }
     }
 
-    /// The monotonicity limit; None when no mode decays without oscillating.
+    /// The monotonicity limit; None when no mode decays without oscillating. `fe_monotone` is
+    /// Forward Euler's monotone limit in dt on the same equation: the SSP bound is C times it,
+    /// in the equation's scaled step.
     pub fn monotonicity(&self, simulate: bool, fe_monotone: Option<f64>) -> Result<Option<Limit>> {
         let simulated = |this: &Self, map: Option<f64>| -> Result<Option<Simulated>> {
             Ok(if simulate && this.eq.monitor().is_some() {
@@ -447,8 +458,8 @@ impl<'a> Analyzer<'a> {
                 )?
             }
         };
-        if let (Some(t), Some(fe)) = (self.method.tableau(), fe_monotone) {
-            l.ssp_bound_scaled = Some(ssp_coefficient(t) * fe);
+        if let (Some(t), Some(fe_dt)) = (self.method.tableau(), fe_monotone) {
+            l.ssp_bound_scaled = Some(ssp_coefficient(t) * fe_dt * self.rate);
         }
         Ok(Some(l))
     }

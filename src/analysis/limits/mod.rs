@@ -8,7 +8,8 @@
 //! `s = dt * rate`. A limit is "the largest s such that the property holds for every smaller
 //! s": the property is tested on a log grid of s (12 points a decade) and the first failure is
 //! bisected against the last success. The grid runs from `dt |lambda|_max = ` [`SCAN_MIN`] to
-//! `dt |lambda|_max = ` [`SCAN_MAX`] (or `dt |lambda|_min = ` [`SLOW_MAX`] when later) over the
+//! `dt |lambda|_max = ` [`SCAN_MAX`] (or `dt |lambda|_min = ` [`SLOW_MAX`] when later, up to
+//! `dt |lambda|_max = ` [`FAST_MAX`]) over the
 //! mode's Jacobian eigenvalues, so that a stiffly damped mode, whose fast eigenvalue is far from
 //! its rate `sqrt(k)`, is scanned from where its fast part is resolved to where its slow part is
 //! not.
@@ -39,8 +40,13 @@ pub const SCAN_MIN: f64 = 1e-2;
 pub const SCAN_MAX: f64 = 1e6;
 /// The smallest damping ratio `|Re lambda| / |lambda|` a scan resolves (see [`scan_range`]).
 pub const DAMPING_RESOLUTION_MIN: f64 = 1e-10;
-/// The slow part of a stiffly damped mode is scanned to at least this `dt |lambda|`.
+/// The slow part of a stiffly damped mode is scanned to at least this `dt |lambda|`, unless
+/// that takes the fast part past [`FAST_MAX`].
 pub const SLOW_MAX: f64 = 1e3;
+/// The largest `dt |lambda|_max` any scan reaches: a mode damped at `d = 1e100` has its slow
+/// part at `1e-100`, and `SLOW_MAX` of it would be a step of `1e203` times the fast one, beyond
+/// what the probe's entries resolve (the trapezoidal rule read as unstable at `1.6e86`).
+pub const FAST_MAX: f64 = 1e100;
 /// Grid points per decade of the spectral scan.
 pub const PER_DECADE: usize = 12;
 /// Grid points per decade of the simulated scan (each point is a run; the bisection that
@@ -160,6 +166,11 @@ pub struct Limit {
     pub scaled: Option<f64>,
     /// The mode whose limit this is (the smallest over the modes).
     pub mode: Option<String>,
+    /// The rate of that mode: `scaled` and `theory_scaled` are `dt * mode_rate`, while the
+    /// simulated figures are in the equation's scaled step `dt * rate` (the two differ for a
+    /// system whose limit a soft mode governs). Null when no mode governs.
+    #[serde(serialize_with = "num::opt")]
+    pub mode_rate: Option<f64>,
     /// What trajectories say; null when not simulated.
     pub simulated_kind: Option<LimitKind>,
     #[serde(serialize_with = "num::opt")]
@@ -185,8 +196,9 @@ pub struct Limit {
     /// never used for the measured value); absent for the other methods.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub theory_rho_inf: Option<f64>,
-    /// Monotonicity only: C times Forward Euler's measured monotone scaled step, the step up
-    /// to which the SSP theory guarantees monotonicity (null for non-Runge-Kutta methods).
+    /// Monotonicity only: C times Forward Euler's measured monotone step, the step up to which
+    /// the SSP theory guarantees monotonicity, in the equation's scaled step `dt * rate` (null
+    /// for non-Runge-Kutta methods).
     #[serde(serialize_with = "num::opt")]
     pub ssp_bound_scaled: Option<f64>,
     /// Why the figure is what it is, when a reader could be misled (a disagreement between the
@@ -221,6 +233,7 @@ impl Limit {
             dt: None,
             scaled: None,
             mode: None,
+            mode_rate: None,
             simulated_kind: None,
             simulated_scaled: None,
             agreement: None,
@@ -353,7 +366,8 @@ fn resolutions(mode: &ModeKind) -> Option<(f64, f64, f64)> {
         let decay = (l.re.abs() / l.norm_sqr()).max(DAMPING_RESOLUTION_MIN * fast);
         if l.re != 0.0 { r.min(decay) } else { r }
     });
-    Some((1.0 / max, resolution, (SCAN_MAX / max).max(SLOW_MAX / min)))
+    let slow_end = (SLOW_MAX / min).min(FAST_MAX / max);
+    Some((1.0 / max, resolution, (SCAN_MAX / max).max(slow_end)))
 }
 
 /// The property a scan tests.
@@ -380,12 +394,14 @@ pub struct Governed {
 /// full map's limit by up to about 1e-7.
 pub const TWO_WAYS_TOL: f64 = 1e-6;
 
-/// Forward Euler's monotone scaled step on this equation, the reference of the SSP bound.
+/// Forward Euler's monotone step (in dt) on this equation, the reference of the SSP bound. In
+/// dt, not in a mode's scaled step: on a system the mode that governs Forward Euler need not be
+/// the one that governs the method the bound is for.
 fn forward_euler_monotone(eq: &AnyEquation, simulate: bool) -> Result<Option<f64>> {
     let fe = Method::from_name("forward-euler", &MethodOptions::default())?;
     let a = Analyzer::new(&fe, eq);
     Ok(a.monotonicity(simulate, None)?
-        .and_then(|l| l.scaled.or(l.simulated_scaled)))
+        .and_then(|l| l.dt.or(l.simulated_scaled.map(|s| s / a.rate))))
 }
 
 /// All limits of every method on one equation, in parallel across methods.

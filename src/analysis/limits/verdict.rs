@@ -114,6 +114,7 @@ impl Analyzer<'_> {
             kind: m.kind,
             dt: m.dt,
             scaled: m.scaled,
+            mode_rate: m.mode.is_some().then_some(m.rate),
             mode: m.mode,
             simulated_kind: simulated.map(|b| b.boundary.kind()),
             simulated_scaled: sim_scaled,
