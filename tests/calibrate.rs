@@ -39,12 +39,124 @@ fn system(n: usize, rayleigh: Option<(f64, f64)>) -> AnyEquation {
     .unwrap()
 }
 
+/// The count is process-wide: the tests that read it take turns.
+static COUNT: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 fn method(name: &str) -> Method {
     Method::from_name(name, &MethodOptions::default()).unwrap()
 }
 
+/// K of a fixed chain of `n` unit masses (tridiag(-1, 2, -1)) or of an `n x n` grid with its
+/// edges pinned (the 5-point Laplacian, 4 on the diagonal), in sparse storage.
+fn sparse_k(n: usize, grid: bool) -> teq::input::MatrixData {
+    let mut t = Vec::new();
+    if grid {
+        for i in 0..n {
+            for j in 0..n {
+                let c = i * n + j;
+                t.push((c, c, 4.0));
+                for (di, dj) in [(0usize, 1usize), (1, 0)] {
+                    if i + di < n && j + dj < n {
+                        let o = (i + di) * n + j + dj;
+                        t.push((c, o, -1.0));
+                        t.push((o, c, -1.0));
+                    }
+                }
+            }
+        }
+    } else {
+        for i in 0..n {
+            t.push((i, i, 2.0));
+            if i + 1 < n {
+                t.push((i, i + 1, -1.0));
+                t.push((i + 1, i, -1.0));
+            }
+        }
+    }
+    let m = if grid { n * n } else { n };
+    teq::input::MatrixData::Sparse(teq::linalg::csr::Csr::from_triplets(m, m, &t))
+}
+
+fn sparse_system(n: usize, grid: bool, rayleigh: Option<(f64, f64)>) -> AnyEquation {
+    AnyEquation::from_name(
+        "system",
+        &Params {
+            stiffness: Some(sparse_k(n, grid)),
+            rayleigh,
+            ..Params::default()
+        },
+    )
+    .unwrap()
+}
+
+/// Every family's run estimate against its counted work, on dense and sparse systems: explicit
+/// Runge-Kutta and partitioned, implicit Runge-Kutta (triangular and coupled tableaux, one
+/// stage solve each or one coupled solve), Newmark and the alpha family, and the multistep
+/// BDF2. The count weighs each force evaluation, solve and factorization by what the stage
+/// matrix's factor holds, so an estimate that charged a factorization as dense `n^3` on a
+/// sparse grid, a solve once instead of per stage, or left out a factorization, fails here.
+#[test]
+fn run_estimates_are_within_3x_of_counted_work_for_every_family() {
+    let _turn = COUNT.lock().unwrap_or_else(|e| e.into_inner());
+    let cases = [
+        ("dense 50-mass chain", system(50, None)),
+        (
+            "dense 50-mass chain, Rayleigh 0.1, 0.01",
+            system(50, Some((0.1, 0.01))),
+        ),
+        ("sparse 400-mass chain", sparse_system(400, false, None)),
+        (
+            "sparse 30 x 30 grid, Rayleigh 0.1, 0.01",
+            sparse_system(30, true, Some((0.1, 0.01))),
+        ),
+        ("sparse 60 x 60 grid", sparse_system(60, true, None)),
+    ];
+    let methods = [
+        "forward-euler",
+        "rk4",
+        "symplectic-euler",
+        "staggered-euler",
+        "backward-euler",
+        "trapezoidal",
+        "implicit-midpoint",
+        "tableau:cases/tableaux/sdirk2.toml",
+        "tableau:cases/tableaux/gauss2.toml",
+        "implicit-compromise",
+        "newmark",
+        "central-difference",
+        "generalized-alpha",
+        "hht-alpha",
+        "bdf2",
+        "bathe",
+    ];
+    let mut report = Vec::new();
+    for (what, eq) in &cases {
+        for name in methods {
+            let m = method(name);
+            for steps in [10u64, 1000] {
+                let before = counted();
+                teq::analysis::run::run(&m, eq, &teq::analysis::run::RunPlan::new(1e-3, steps))
+                    .unwrap();
+                let done = counted() - before;
+                let estimate = run_work(&m, eq, steps);
+                report.push(format!(
+                    "{steps} steps of {name} on {what}: estimate {estimate:.3e}, counted {done:.3e}, ratio {:.2}",
+                    estimate / done
+                ));
+            }
+        }
+    }
+    let text = report.join("\n");
+    eprintln!("{text}");
+    for line in &report {
+        let ratio: f64 = line.rsplit(' ').next().unwrap().parse().unwrap();
+        assert!((1.0 / 3.0..=3.0).contains(&ratio), "{line}\n{text}");
+    }
+}
+
 #[test]
 fn estimates_are_within_3x_of_counted_work() {
+    let _turn = COUNT.lock().unwrap_or_else(|e| e.into_inner());
     let cases = [
         (
             "5-mass chain, Rayleigh 0.1, 0.01",
@@ -117,4 +229,33 @@ fn the_default_budget_runs_seconds_and_refuses_hours() {
     assert!(fits > 5e9 && fits < DEFAULT_MAX_STEPS, "limits: {fits:e}");
     let refused = run_work(&rk4, &chain, 100_000_000);
     assert!(refused > 30.0 * DEFAULT_MAX_STEPS, "sweep row: {refused:e}");
+}
+
+/// A sparse scene's implicit run is charged by its factor, not by its size: 1000 steps of the
+/// trapezoidal rule on a 100 x 100 grid (10 000 DOF) count 6.7e8 (a factor of 2.1e5 entries,
+/// 6.0e6 multiply-adds), within the default budget and within 3x of the count; charged as a
+/// dense `n^3 / 3` factorization (3.3e11), as it was, it was refused.
+#[test]
+fn a_sparse_grid_is_charged_by_its_factor() {
+    use teq::analysis::budget::DEFAULT_MAX_STEPS;
+    let _turn = COUNT.lock().unwrap_or_else(|e| e.into_inner());
+    let grid = sparse_system(100, true, Some((0.1, 0.01)));
+    let m = method("trapezoidal");
+    let estimate = run_work(&m, &grid, 1000);
+    assert!(estimate < DEFAULT_MAX_STEPS, "{estimate:e}");
+    let before = counted();
+    let plan = teq::analysis::run::RunPlan {
+        samples: 1,
+        ..teq::analysis::run::RunPlan::new(1e-3, 1000)
+    };
+    teq::analysis::run::run(&m, &grid, &plan).unwrap();
+    let done = counted() - before;
+    let ratio = estimate / done;
+    eprintln!("trapezoidal, 1000 steps, 100 x 100 grid: estimate {estimate:e}, counted {done:e}");
+    assert!(
+        (1.0 / 3.0..=3.0).contains(&ratio),
+        "estimate {estimate:e}, counted {done:e}"
+    );
+    // Charged at least the factor's own solve (its lower triangle, 3e4 entries, twice a step).
+    assert!(estimate > 1000.0 * 2.0 * 3e4, "{estimate:e}");
 }

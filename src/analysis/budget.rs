@@ -25,22 +25,128 @@ pub const RUN_OVERHEAD: f64 = 2e3;
 /// Newton iterations assumed per implicit stage on a nonlinear equation.
 const NEWTON_GUESS: f64 = 4.0;
 
-/// Work of one force evaluation of `eq`, and of one linear solve with its stage matrix.
-fn unit_costs(eq: &AnyEquation) -> (f64, f64) {
+/// What one force evaluation of an equation costs, and one solve and one factorization of a
+/// one-stage matrix (`n x n`), in multiply-adds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Units {
+    n: f64,
+    eval: f64,
+    solve: f64,
+    factor: f64,
+    /// Whether the stage matrices are sparse (a coupled tableau's `s n x s n` matrix then has
+    /// `s^2` blocks of the one-stage pattern).
+    sparse: bool,
+}
+
+/// The unit costs of `eq`: a force evaluation is the entries of K and D (plus a solve with a
+/// dense mass matrix, `n^2`); a dense stage matrix solves in `n^2` and factors in `n^3 / 3`
+/// (LU); a sparse one by the size of its factor ([`crate::linalg::fill`]: the entries of `L`
+/// twice a solve, and the factorization's multiply-adds), under the same ordering as the
+/// factorization itself. On a 316 x 316 grid that is 8e6 a solve and 4e8 a factor, where
+/// `n^3 / 3` would be 3.3e14.
+fn units(eq: &AnyEquation) -> Units {
+    let sparse_units = |n: f64, nnz: f64, size: Option<crate::linalg::fill::FactorSize>| match size
+    {
+        Some(f) => (f.solve + n, f.factor + f.entries),
+        // Refused by the symbolic analysis (too large to factor): as dense.
+        None => (8.0 * nnz, n * n * n / 3.0),
+    };
     match eq {
         AnyEquation::System(s) => {
             let n = s.n as f64;
+            let mass = if s.mass.is_diagonal() { 0.0 } else { n * n };
             let nnz = (s.k.nnz() + s.d.as_ref().map_or(0, |d| d.nnz())) as f64 + n;
-            // Dense factors solve in n^2; sparse ones in a few times the nonzeros.
-            let solve = if !s.k.is_sparse() { n * n } else { 8.0 * nnz };
-            (nnz, solve)
+            let sparse = s.sparse_stages();
+            let (solve, factor) = if sparse {
+                sparse_units(n, nnz, s.stage_factor_size())
+            } else {
+                (n * n, n * n * n / 3.0)
+            };
+            Units {
+                n,
+                eval: nnz + mass,
+                solve,
+                factor,
+                sparse,
+            }
         }
         AnyEquation::Linear(f) => {
             let n = f.n as f64;
             let nnz = f.j.nnz() as f64;
-            (nnz, if !f.j.is_sparse() { n * n } else { 8.0 * nnz })
+            let sparse = f.j.is_sparse();
+            let (solve, factor) = if sparse {
+                let size = crate::linalg::fill::cholesky_size(&f.j.to_csr());
+                sparse_units(n, nnz, size)
+            } else {
+                (n * n, n * n * n / 3.0)
+            };
+            Units {
+                n,
+                eval: nnz,
+                solve,
+                factor,
+                sparse,
+            }
         }
-        _ => (1.0, 1.0),
+        _ => Units {
+            n: 1.0,
+            eval: 1.0,
+            solve: 1.0,
+            factor: 1.0 / 3.0,
+            sparse: false,
+        },
+    }
+}
+
+/// How a method's implicit stages are solved: `stages` one-stage matrices a step, or one
+/// coupled `s n x s n` matrix of `s` stages; and how many matrices a run factors.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Stages {
+    Explicit,
+    /// `solves` one-stage solves a step, `factors` one-stage matrices a run.
+    Separate {
+        solves: f64,
+        factors: f64,
+    },
+    Coupled {
+        s: f64,
+    },
+}
+
+fn stages(method: &Method) -> Stages {
+    if !method.is_implicit() {
+        return Stages::Explicit;
+    }
+    match method.tableau() {
+        Some(t) => {
+            let s = t.stages();
+            if (0..s).any(|i| (i + 1..s).any(|j| t.a(i, j) != 0.0)) {
+                Stages::Coupled { s: s as f64 }
+            } else {
+                // A stage with a zero diagonal (the trapezoidal rule's first) is explicit.
+                let k = (0..s).filter(|&i| t.a(i, i) != 0.0).count() as f64;
+                Stages::Separate {
+                    solves: k,
+                    factors: k,
+                }
+            }
+        }
+        // Newmark, the alpha family, the compromise: one stage; a multistep method's start
+        // (BDF2's trapezoidal first step) factors its own matrix too.
+        None => Stages::Separate {
+            solves: 1.0,
+            factors: 1.0 + method.history() as f64,
+        },
+    }
+}
+
+/// The work of one solve and one factorization of the matrices of `stages` on `u`.
+fn solve_factor(stages: Stages, u: &Units) -> (f64, f64) {
+    match stages {
+        Stages::Explicit => (0.0, 0.0),
+        Stages::Separate { .. } => (u.solve, u.factor),
+        Stages::Coupled { s } if u.sparse => (s * s * u.solve, s * s * s * u.factor),
+        Stages::Coupled { s } => ((s * u.n).powi(2), (s * u.n).powi(3) / 3.0),
     }
 }
 
@@ -112,36 +218,34 @@ pub fn sample_stride(steps: u64, dt: f64, wanted: u64, own: f64, work: impl Fn(f
 /// Estimated work of `steps` steps of `method` on `eq`.
 ///
 /// An explicit `s`-stage step is `s` evaluations plus `s^2 / 2` stage combinations. An
-/// implicit one adds its solves: `s` of the stage matrix for a lower-triangular tableau, one
-/// of the coupled `s n x s n` system otherwise (`(s n)^2`, after a factorization of
-/// `(s n)^3 / 3` once per run, or per Newton iteration on a nonlinear equation).
+/// implicit one adds its solves: one of each one-stage matrix with a nonzero diagonal for a
+/// lower-triangular tableau (one for Newmark and the alpha family), one of the coupled
+/// `s n x s n` matrix otherwise; each matrix is factored once a run (a multistep method's
+/// starting step has its own), or at every Newton iteration on a nonlinear equation. The
+/// costs of a solve and a factorization are those of the stage matrix ([`units`]).
 pub fn run_work(method: &Method, eq: &AnyEquation, steps: u64) -> f64 {
-    let (eval, solve) = unit_costs(eq);
-    let (per_step, per_run) = step_work(method, eval, solve, eq.dof(), eq.is_linear());
+    let (per_step, per_run) = step_work(method, &units(eq), eq.is_linear());
     steps as f64 * per_step + per_run
 }
 
-/// Work per step and per run (see [`run_work`]) with `n` degrees of freedom whose evaluation
-/// costs `eval` and whose stage solve costs `solve`.
-fn step_work(method: &Method, eval: f64, solve: f64, n: usize, linear: bool) -> (f64, f64) {
-    let n = n.max(1) as f64;
+/// Work per step and per run (see [`run_work`]) with the unit costs `u`.
+fn step_work(method: &Method, u: &Units, linear: bool) -> (f64, f64) {
     let s = method.force_evals_per_step() as f64;
-    let coupled = method
-        .tableau()
-        .is_some_and(|t| (0..t.stages()).any(|i| (i + 1..t.stages()).any(|j| t.a(i, j) != 0.0)));
-    let mut per_step = s * eval + 0.5 * s * s * n;
-    let mut per_run = RUN_OVERHEAD;
-    if method.is_implicit() {
-        let factor = if coupled {
-            (s * n).powi(3) / 3.0
-        } else {
-            s * n.powi(3) / 3.0
-        };
-        per_step += if coupled { (s * n).powi(2) } else { s * solve };
+    let mut per_step = s * u.eval + 0.5 * s * s * u.n;
+    let mut per_run = RUN_OVERHEAD + method.start_force_evals() as f64 * u.eval;
+    let st = stages(method);
+    let (solve, factor) = solve_factor(st, u);
+    let (solves, factors) = match st {
+        Stages::Explicit => (0.0, 0.0),
+        Stages::Separate { solves, factors } => (solves, factors),
+        Stages::Coupled { .. } => (1.0, 1.0),
+    };
+    if solves > 0.0 {
+        per_step += solves * solve;
         if linear {
-            per_run += factor;
+            per_run += factors * factor;
         } else {
-            per_step = (per_step + factor) * NEWTON_GUESS;
+            per_step = (per_step + solves * factor) * NEWTON_GUESS;
         }
     }
     (per_step, per_run)
@@ -151,7 +255,14 @@ fn step_work(method: &Method, eval: f64, solve: f64, n: usize, linear: bool) -> 
 /// states, in double-double: a factor of its `s x s` stage matrix and a step from each basis
 /// state), as `teq sweep` judges each row's stability and `teq limits` scans.
 pub fn probe_work(method: &Method, linear: bool) -> f64 {
-    let (per_step, per_run) = step_work(method, 1.0, 1.0, 1, linear);
+    let one = Units {
+        n: 1.0,
+        eval: 1.0,
+        solve: 1.0,
+        factor: 1.0 / 3.0,
+        sparse: false,
+    };
+    let (per_step, per_run) = step_work(method, &one, linear);
     DOUBLE_DOUBLE * (2.0 * per_step + (per_run - RUN_OVERHEAD))
 }
 
@@ -291,25 +402,18 @@ pub fn check_memory_in(
 }
 
 /// Work counted as it is done (for calibrating the estimates in tests): every run adds its
-/// counted steps, force evaluations, linear solves and factorizations, weighted by the same
-/// unit costs as the estimates, and [`RUN_OVERHEAD`].
+/// counted steps, force evaluations, linear solves and factorizations, each weighed by what it
+/// costs on the equation's matrices ([`units`]: a sparse stage matrix by the entries and the
+/// multiply-adds of its factor), and [`RUN_OVERHEAD`].
 static COUNTED: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
 /// Add the counted work of a run of `steps` steps of `method` on `eq`.
 pub fn count_run(method: &Method, eq: &AnyEquation, steps: u64, c: &crate::methods::Counts) {
-    let (eval, solve) = unit_costs(eq);
-    let n = eq.dof().max(1) as f64;
+    let u = units(eq);
     let s = method.force_evals_per_step() as f64;
-    let coupled = method
-        .tableau()
-        .is_some_and(|t| (0..t.stages()).any(|i| (i + 1..t.stages()).any(|j| t.a(i, j) != 0.0)));
-    let (per_solve, factor) = if coupled {
-        ((s * n).powi(2), (s * n).powi(3) / 3.0)
-    } else {
-        (solve, n.powi(3) / 3.0)
-    };
-    let work = c.force_evals as f64 * eval
-        + steps as f64 * 0.5 * s * s * n
+    let (per_solve, factor) = solve_factor(stages(method), &u);
+    let work = c.force_evals as f64 * u.eval
+        + steps as f64 * 0.5 * s * s * u.n
         + c.linear_solves as f64 * per_solve
         + c.factorizations as f64 * factor
         + RUN_OVERHEAD;

@@ -137,6 +137,8 @@ pub struct RunRecord {
     /// The step at which the state had decayed to [`DECAY_FLOOR`] and was flushed to zero.
     pub flushed_at: Option<u64>,
     pub counts: Counts,
+    /// Wall time of the run's steps (its factorizations included), the exact solution's
+    /// samples left out.
     pub wall_s: f64,
     pub recording: Option<Recording>,
 }
@@ -320,6 +322,7 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
     let mut out = RunRecord::start(plan, first_order, &xe, &ve, a0, counts);
 
     let timer = Instant::now();
+    let mut exact_s = 0.0;
     out.failure = begin(eq, stepper, h, (&xe, &ve), &mut z, &mut counts);
     if let Some(r) = out.recording.as_mut() {
         push(r, 0.0, first_order, &xe, &ve);
@@ -398,13 +401,16 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
             }
             out.flush(z.as_mut(), floor, n);
         }
-        // A sample: errors against the exact solution at t_n = n h.
+        // A sample: errors against the exact solution at t_n = n h (its time is the exact
+        // solution's, not the method's: left out of `wall_s`).
+        let sampling = Instant::now();
         stepper.observe(&z, &mut x, &mut v);
         exact.advance(eq, n, h);
         exact.copy_to(&mut xe, &mut ve);
         out.sample(eq, &mut growth, n, a0, (&x, &v), (&xe, &ve));
+        exact_s += sampling.elapsed().as_secs_f64();
     }
-    out.wall_s = timer.elapsed().as_secs_f64();
+    out.wall_s = (timer.elapsed().as_secs_f64() - exact_s).max(0.0);
     let sign_changes = monitor.map(|_| signs.changes);
     out.finish(first_order, n, a0, &growth, sign_changes, counts);
     out

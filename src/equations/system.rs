@@ -26,6 +26,7 @@ use crate::dim::Dynamic;
 use crate::error::StepError;
 use crate::error::{Error, Result};
 use crate::linalg::expm::{ExpAction, LinearExact};
+use crate::linalg::fill::{FactorSize, cholesky_size};
 use crate::linalg::modes::{SparseFactor, Which, dense_modes, sparse_extreme_modes};
 use crate::linalg::{Csr, DenseFactor, StageFactor};
 use crate::num::Num;
@@ -89,6 +90,9 @@ pub struct SecondOrder {
     exact: Option<Exact>,
     /// Whether K is symmetric positive semi-definite (the energy norm applies).
     energy: bool,
+    /// The size of the sparse factor of a stage matrix `M + c_v D + c_x K`, found once when
+    /// first asked ([`SecondOrder::stage_factor_size`]).
+    stage_fill: std::sync::OnceLock<Option<FactorSize>>,
 }
 
 #[derive(Debug)]
@@ -372,6 +376,7 @@ impl SecondOrder {
             decomposition: Decomposition::Extreme { modes: vec![] },
             exact: None,
             energy: symmetric,
+            stage_fill: std::sync::OnceLock::new(),
         };
         sys.decomposition = if symmetric {
             sys.modal()?
@@ -712,6 +717,30 @@ impl SecondOrder {
             }
         }
         Csr::from_triplets(2 * n, 2 * n, &t)
+    }
+
+    /// Whether the implicit stages are factored in sparse storage (K or D sparse).
+    pub fn sparse_stages(&self) -> bool {
+        self.k.is_sparse() || self.d.as_ref().is_some_and(|d| d.is_sparse())
+    }
+
+    /// The sparse factor of a one-stage matrix `M + c_v D + c_x K` (the pattern of M, K and D
+    /// together, in the ordering the factorization uses), found once; `None` for dense stages
+    /// or when the symbolic analysis is refused. The work budget charges implicit steps by it.
+    pub fn stage_factor_size(&self) -> Option<FactorSize> {
+        if !self.sparse_stages() {
+            return None;
+        }
+        *self.stage_fill.get_or_init(|| {
+            let mut a = self
+                .k
+                .to_csr()
+                .add_scaled(1.0, &self.mass.to_matrix().to_csr(), 1.0);
+            if let Some(d) = &self.d {
+                a = a.add_scaled(1.0, &d.to_csr(), 1.0);
+            }
+            cholesky_size(&a)
+        })
     }
 
     /// Whether the exact solution can be evaluated.

@@ -5,6 +5,7 @@
 pub mod csr;
 pub mod dense;
 pub mod expm;
+pub mod fill;
 pub mod free;
 pub mod modes;
 
