@@ -21,9 +21,10 @@ fi
 
 final=docs/figures
 out=$(mktemp -d docs/.figures-new.XXXXXX)
+scratch=$(mktemp -d)
 old=""
 cleanup() {
-  rm -rf "$out"
+  rm -rf "$out" "$scratch"
   # Interrupted between the two renames of the swap: put the old figures back.
   if [[ -n "$old" && -d "$old" ]]; then
     if [[ ! -e "$final" ]]; then mv "$old" "$final"; else rm -rf "$old"; fi
@@ -90,6 +91,14 @@ trap 'exit 130' INT TERM
 # A scene's modes in each method's region at the frame step (docs/systems.md).
 "$teq" plot region -m symplectic-euler,rk4,backward-euler,implicit-compromise -e system \
   --stiffness docs/examples/cloth.mtx --rayleigh 0.2,0.001 -o "$out/cloth-region.png"
+# docs/systems.md, work against precision at scale: a 316 x 316 grid (99 856 degrees of
+# freedom, written by docs/examples/grid.sh, not kept in git), five methods from symplectic
+# Euler to generalized-alpha over T = 0.1 s (4.5 periods of the stiffest mode). About 3.5
+# minutes on the 2-core machine; over the default budget, so --max-steps says how much.
+bash docs/examples/grid.sh 316 > "$scratch/grid316.mtx"
+"$teq" plot work -m symplectic-euler,rk4,trapezoidal,backward-euler,generalized-alpha -e system \
+  --stiffness "$scratch/grid316.mtx" --t-end 0.1 --dt 5e-4:5e-3 --points 5 --max-steps 1e11 \
+  --title "work-precision on a 316 x 316 grid (99 856 DOF), T = 0.1 s" -o "$out/work-grid.png"
 
 # Swap the new figures in: two renames, with the old ones put back if the second fails.
 chmod 755 "$out"

@@ -158,6 +158,18 @@ pub fn run_work_at(method: &Method, eq: &AnyEquation, steps: u64, dt: f64) -> f6
     own + exact_run_work(steps, stride, dt, |i| eq.exact_work(i))
 }
 
+/// Estimated work of one run of `teq work` (and `teq plot work`): [`run_work_at`], and with
+/// `timed` its two timed passes at least (a warm-up and a repeat, which step but compare with
+/// no exact solution).
+pub fn work_run_work(method: &Method, eq: &AnyEquation, steps: u64, dt: f64, timed: bool) -> f64 {
+    let timed = if timed {
+        2.0 * run_work(method, eq, steps)
+    } else {
+        0.0
+    };
+    run_work_at(method, eq, steps, dt) + timed
+}
+
 /// Times at which the error against the exact solution is sampled by default: every
 /// `steps / 1000` steps (every step of a run of fewer than 2000), when the exact solution is
 /// cheap enough; a dear one is sampled less often ([`sample_stride`]).

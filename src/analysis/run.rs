@@ -63,6 +63,10 @@ pub struct RunPlan {
     pub record: bool,
     /// Stop once the amplitude has decayed to [`DECAY_STOP`] (a stability run needs no more).
     pub stop_on_decay: bool,
+    /// Compare with the exact solution at the samples (false for a timed repeat, whose
+    /// errors nobody reads: on a large system the exact solution over the horizon can cost
+    /// more than the run).
+    pub compare: bool,
 }
 
 impl RunPlan {
@@ -74,6 +78,7 @@ impl RunPlan {
             stride: None,
             record: false,
             stop_on_decay: false,
+            compare: true,
         }
     }
 }
@@ -313,7 +318,7 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
     let stride = plan.stride.unwrap_or(steps / plan.samples.max(1)).max(1);
     // A stability probe (a run that stops on decay) reads only the run's own amplitude: it
     // leaves out an exact solution that is advanced (whose work grows with the horizon).
-    let compare = !(plan.stop_on_decay && eq.exact_incremental());
+    let compare = plan.compare && !(plan.stop_on_decay && eq.exact_incremental());
 
     eq.initial(&mut xe, &mut ve);
     let a0 = eq.amplitude(&xe, &ve);

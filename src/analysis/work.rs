@@ -122,11 +122,12 @@ pub struct WorkOptions {
 }
 
 /// Time one run alone: a warm-up, then repeats until [`MIN_TIMED_S`] are timed.
-/// The timed runs compare nothing with the exact solution until their last step, so that
-/// the time is the method's, not the exact solution's (the errors come from the first pass).
+/// The timed runs compare nothing with the exact solution, so that the time is the
+/// method's, not the exact solution's (the errors come from the first pass).
 pub fn time_run(method: &Method, eq: &AnyEquation, dt: f64, steps: u64) -> Result<Timing> {
     let plan = RunPlan {
         samples: 1,
+        compare: false,
         ..RunPlan::new(dt, steps)
     };
     run(method, eq, &plan)?;

@@ -118,6 +118,10 @@ pub struct PlotArgs {
     /// inputs give the same figure byte for byte.
     #[arg(long)]
     pub no_timings: bool,
+    /// work: the budget of `teq work` in step-evaluations (`inf` lifts it); the other figures
+    /// have fixed budgets [default: 3e10].
+    #[arg(long = "max-steps", value_name = "N")]
+    pub max_steps: Option<f64>,
     /// Output file: FILE.png or FILE.svg.
     #[arg(short = 'o', long = "output", value_name = "FILE")]
     pub output: PathBuf,
@@ -301,6 +305,7 @@ fn refuse_ignored(a: &PlotArgs) -> crate::Result<()> {
             }),
         ),
         ("--no-timings", a.no_timings.then(|| "true".to_string())),
+        ("--max-steps", a.max_steps.map(|m| m.to_string())),
     ];
     let points = ("--points", a.points.map(|p| p.to_string()));
     let dt = ("--dt", a.dt.clone());
@@ -361,7 +366,7 @@ fn refuse_ignored(a: &PlotArgs) -> crate::Result<()> {
         Kind::Work => (
             vec![velocity, window, vary, fps],
             "a work-precision figure takes --dt MIN:MAX, --points, --t-end or --periods, \
-             --cost, --error, --no-timings and the equation's parameters"
+             --cost, --error, --no-timings, --max-steps and the equation's parameters"
                 .into(),
         ),
     };
@@ -716,13 +721,19 @@ fn work_figure(
     let dts = Grid::new(min, max, points, Spacing::Log)?.values();
     let steps = super::sweep::step_counts(t_end, &dts)?;
     let runs = methods.len() * dts.len();
-    let passes = if a.no_timings { 1.0 } else { 3.0 };
     let estimate: f64 = methods
         .iter()
         .flat_map(|m| steps.iter().map(move |&n| (m, n)))
-        .map(|(m, n)| crate::analysis::budget::run_work_at(m, equation, n, t_end / n.max(1) as f64))
+        .map(|(m, n)| {
+            let dt = t_end / n.max(1) as f64;
+            crate::analysis::budget::work_run_work(m, equation, n, dt, !a.no_timings)
+        })
         .sum();
-    Budget::default().check("this figure", passes * estimate, runs)?;
+    let budget = match a.max_steps {
+        Some(m) => Budget::new(m)?,
+        None => Budget::default(),
+    };
+    budget.check("this figure", estimate, runs)?;
     if !a.no_timings && runs > super::work::TIMED_RUNS_MAX {
         return Err(Error::invalid(
             "--points",

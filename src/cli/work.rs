@@ -86,19 +86,19 @@ pub fn run(a: WorkArgs) -> anyhow::Result<ExitCode> {
     let steps = step_counts(t_end, &dts)?;
     let runs = methods.len() * dts.len();
     // Timing runs each again at least twice (a warm-up and a repeat).
-    let passes = if a.no_timings { 1.0 } else { 3.0 };
     let work_estimate: f64 = methods
         .iter()
         .flat_map(|m| steps.iter().map(move |&n| (m, n)))
         .map(|(m, n)| {
-            crate::analysis::budget::run_work_at(m, &equation, n, t_end / n.max(1) as f64)
+            let dt = t_end / n.max(1) as f64;
+            crate::analysis::budget::work_run_work(m, &equation, n, dt, !a.no_timings)
         })
         .sum();
     let refs: Vec<&crate::methods::Method> = methods.iter().collect();
     crate::analysis::budget::check_memory("this measurement", &refs, &equation, runs)?;
     a.budget
         .resolve()?
-        .check("this measurement", passes * work_estimate, runs)?;
+        .check("this measurement", work_estimate, runs)?;
     if !a.no_timings && runs > TIMED_RUNS_MAX {
         return Err(Error::invalid(
             "--points",

@@ -30,6 +30,7 @@ mod order_reduction;
 mod overflow_maps;
 mod plot;
 mod properties;
+mod scale;
 mod systems;
 mod table;
 mod time_dependent;

@@ -627,3 +627,54 @@ fn a_system_region_map_marks_the_modes_outside_the_stable_set() {
     assert_eq!(out.status.code(), Some(2));
     assert!(!dir.path().join("x.svg").exists());
 }
+
+/// `teq plot work` takes `teq work`'s `--max-steps` (a scene at scale is over the default
+/// budget); the other figures, whose budgets are fixed, refuse it by name.
+#[test]
+fn a_work_figure_takes_the_budget_of_teq_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("w.png");
+    teq()
+        .args([
+            "plot",
+            "work",
+            "-e",
+            "spring",
+            "--no-timings",
+            "--points",
+            "3",
+        ])
+        .args(["--max-steps", "1", "-o"])
+        .arg(&out)
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains("over the budget of 1.0e0"));
+    assert!(!out.exists());
+    teq()
+        .args([
+            "plot",
+            "work",
+            "-e",
+            "spring",
+            "--no-timings",
+            "--points",
+            "3",
+        ])
+        .args(["--max-steps", "1e9", "-o"])
+        .arg(&out)
+        .assert()
+        .success();
+    assert!(out.exists());
+    teq()
+        .args(["plot", "trajectory", "--max-steps", "1e9", "-o"])
+        .arg(dir.path().join("t.png"))
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains("--max-steps"));
+    teq()
+        .args(["plot", "work", "--max-steps", "0", "-o"])
+        .arg(dir.path().join("z.png"))
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains("--max-steps"));
+}
