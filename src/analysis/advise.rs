@@ -7,7 +7,8 @@
 //!
 //! Every verdict is read from the one-step maps of the scene's modes (probed through the
 //! method's own stepper, see [`spectral`](super::spectral)); the cost from counting what the
-//! method does in a short run.
+//! method does in a short run, and (with timings) from timing it on the scene at its substep,
+//! with `teq work`'s timer ([`time_run`]).
 
 use rayon::prelude::*;
 use serde::Serialize;
@@ -15,6 +16,7 @@ use serde::Serialize;
 use super::limits::{Analyzer, LimitKind};
 use super::run::{RunPlan, run};
 use super::spectral::mode_map;
+use super::work::{CostMeasure, time_run};
 use crate::equations::{AnyEquation, EquationSummary, ModeKind};
 use crate::error::{Error, Result};
 use crate::methods::Method;
@@ -22,6 +24,56 @@ use crate::num::field as num;
 
 /// The most substeps per frame tried.
 pub const MAX_SUBSTEPS: u64 = 10_000_000;
+
+/// A timed run holds enough steps (doubled from 2) that they take at least this long, and at
+/// least the run's fixed costs, beyond those fixed costs.
+pub const TIMED_STEPS_S: f64 = 0.002;
+/// The most steps in a timed run (a step of a nanosecond stops here).
+pub const MAX_TIMED_STEPS: u64 = 1 << 24;
+
+/// What `advise` measures beyond the one-step maps and the counts.
+#[derive(Clone, Copy, Debug)]
+pub struct AdviseOptions {
+    /// Time each method on the scene at its substep.
+    pub timings: bool,
+    /// What `cheapest` is chosen by (with timings; without, always the counts).
+    pub cost: CostMeasure,
+}
+
+impl AdviseOptions {
+    /// No timings, `cheapest` by the counts: the same inputs give the same report.
+    pub const COUNTS: AdviseOptions = AdviseOptions {
+        timings: false,
+        cost: CostMeasure::Evals,
+    };
+}
+
+/// One method's frame, timed on the scene at its substep `h = frame dt / substeps`.
+///
+/// A timed run starts the method (its factorization, its starting steps), takes `steps` steps
+/// of `h` and compares its last state with the exact solution once. Its fixed costs are
+/// measured by a run of one step and taken out: `time_per_frame = substeps (T(steps) - T(1)) /
+/// (steps - 1)`, each `T` the median of `teq work`'s timed repeats (a warm-up, then repeats
+/// until 20 ms are timed). The steps are as many (doubled from 2) as take [`TIMED_STEPS_S`],
+/// and at least the fixed costs, beyond the fixed costs; should the difference still not be
+/// positive at [`MAX_TIMED_STEPS`], `time_per_frame = substeps T(steps) / steps`, an upper
+/// bound.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct FrameTiming {
+    /// Seconds of wall time a frame takes at the substep, on this machine; null when the
+    /// method meets no constraint at any substep count, or its timed run failed.
+    #[serde(serialize_with = "num::opt")]
+    pub time_per_frame: Option<f64>,
+    /// Steps of the timed run (null: not timed).
+    pub timed_steps: Option<u64>,
+}
+
+impl FrameTiming {
+    const NONE: FrameTiming = FrameTiming {
+        time_per_frame: None,
+        timed_steps: None,
+    };
+}
 
 /// What the scene cares about.
 #[derive(Clone, Debug, Serialize)]
@@ -78,6 +130,22 @@ pub struct MethodAdvice {
     pub k_max: Option<f64>,
     /// Meets every constraint at some substep count.
     pub meets: bool,
+    /// With timings: `time_per_frame` and `timed_steps` (absent without timings).
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub timing: Option<FrameTiming>,
+}
+
+impl MethodAdvice {
+    /// Force evaluations plus linear solves per frame (None: it meets no constraint).
+    pub fn evals_and_solves(&self) -> Option<u64> {
+        self.force_evals_per_frame
+            .map(|f| f + self.linear_solves_per_frame.unwrap_or(0))
+    }
+
+    /// The measured time of a frame, when timed.
+    pub fn time_per_frame(&self) -> Option<f64> {
+        self.timing.and_then(|t| t.time_per_frame)
+    }
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -90,8 +158,13 @@ pub struct AdviceReport {
     /// The slowest oscillating mode, whose amplitude and period the figures are of.
     pub visible_mode: Option<String>,
     pub methods: Vec<MethodAdvice>,
-    /// The method meeting every constraint with the fewest force evaluations and linear
-    /// solves per frame; null when none does.
+    /// With timings, what `cheapest` was chosen by: `time` or `evals` (absent without
+    /// timings: then always the counts).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cost: Option<CostMeasure>,
+    /// The method meeting every constraint with the least measured time per frame (`cost`
+    /// time), else with the fewest force evaluations plus linear solves per frame; null when
+    /// none does.
     pub cheapest: Option<String>,
 }
 
@@ -280,15 +353,75 @@ fn advise_one(
         gravity_error,
         k_max,
         meets: substeps.is_some(),
+        timing: None,
     })
 }
 
-/// Advise every method on a scene.
+/// Time a method's frame of `substeps` steps of `h` on the scene (see [`FrameTiming`]).
+fn time_frame(method: &Method, eq: &AnyEquation, h: f64, substeps: u64) -> Result<FrameTiming> {
+    let fixed = time_run(method, eq, h, 1)?;
+    // The steps must take TIMED_STEPS_S, and at least the fixed costs, beyond the one-step run.
+    let want = TIMED_STEPS_S.max(fixed.median_s);
+    // The fewest steps (doubled from 2) whose faster of two runs takes that long: a run is
+    // only ever slowed by what else the machine does.
+    let mut steps = 2u64;
+    loop {
+        crate::cancel::check()?;
+        let plan = RunPlan {
+            samples: 1,
+            ..RunPlan::new(h, steps)
+        };
+        let mut fastest = f64::INFINITY;
+        for _ in 0..2 {
+            let r = run(method, eq, &plan)?;
+            if r.failure.is_some() {
+                return Ok(FrameTiming::NONE);
+            }
+            fastest = fastest.min(r.wall_s);
+        }
+        if fastest - fixed.median_s >= want || steps >= MAX_TIMED_STEPS {
+            break;
+        }
+        steps = (steps * 2).min(MAX_TIMED_STEPS);
+    }
+    // Timed; a median under half of that beyond the fixed run (the machine was busy while the
+    // steps were chosen) doubles the steps and times them again.
+    let timed = loop {
+        let t = time_run(method, eq, h, steps)?;
+        if t.median_s - fixed.median_s >= 0.5 * want || steps >= MAX_TIMED_STEPS {
+            break t;
+        }
+        steps = (steps * 2).min(MAX_TIMED_STEPS);
+    };
+    let per_step = if timed.median_s > fixed.median_s {
+        (timed.median_s - fixed.median_s) / (steps - 1) as f64
+    } else {
+        timed.median_s / steps as f64
+    };
+    Ok(FrameTiming {
+        time_per_frame: Some(per_step * substeps as f64),
+        timed_steps: Some(steps),
+    })
+}
+
+/// Advise every method on a scene, without timings: `cheapest` by the counts.
 pub fn advise(
     methods: &[Method],
     eq: &AnyEquation,
     c: Constraints,
     k_max_dt: Option<f64>,
+) -> Result<AdviceReport> {
+    advise_with(methods, eq, c, k_max_dt, AdviseOptions::COUNTS)
+}
+
+/// Advise every method on a scene; with `opts.timings`, each method that meets every
+/// constraint is then timed at its substep, alone on this thread, one method after another.
+pub fn advise_with(
+    methods: &[Method],
+    eq: &AnyEquation,
+    c: Constraints,
+    k_max_dt: Option<f64>,
+    opts: AdviseOptions,
 ) -> Result<AdviceReport> {
     if !(c.fps.is_finite() && c.fps > 0.0) {
         return Err(Error::invalid("--fps", c.fps, "a finite frame rate > 0"));
@@ -302,17 +435,32 @@ pub fn advise(
     }
     let frame = 1.0 / c.fps;
     let kdt = k_max_dt.unwrap_or(frame);
-    let out = methods
+    let mut out = methods
         .par_iter()
         .map(|m| advise_one(m, eq, frame, &c, kdt))
         .collect::<Result<Vec<_>>>()?;
-    let cheapest = out
-        .iter()
-        .filter(|m| m.meets)
-        .min_by_key(|m| {
-            m.force_evals_per_frame.unwrap_or(u64::MAX) + m.linear_solves_per_frame.unwrap_or(0)
-        })
-        .map(|m| m.method.clone());
+    if opts.timings {
+        for (m, row) in methods.iter().zip(out.iter_mut()) {
+            row.timing = Some(match row.substeps_per_frame {
+                Some(n) => time_frame(m, eq, frame / n as f64, n)?,
+                None => FrameTiming::NONE,
+            });
+        }
+    }
+    let cost = if opts.timings {
+        opts.cost
+    } else {
+        CostMeasure::Evals
+    };
+    let meeting = out.iter().filter(|m| m.meets);
+    let cheapest = match cost {
+        CostMeasure::Evals => meeting.min_by_key(|m| m.evals_and_solves().unwrap_or(u64::MAX)),
+        CostMeasure::Time => meeting
+            .filter_map(|m| m.time_per_frame().map(|t| (m, t)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(m, _)| m),
+    }
+    .map(|m| m.method.clone());
     let a = Analyzer::new(&methods[0], eq);
     let visible_mode = a
         .modes()
@@ -331,6 +479,7 @@ pub fn advise(
         frame_dt: frame,
         visible_mode,
         methods: out,
+        cost: opts.timings.then_some(cost),
         cheapest,
     })
 }

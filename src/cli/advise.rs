@@ -8,10 +8,25 @@ use serde::Deserialize;
 
 use super::{ArgValue, EquationArgs, MethodArgs, OutputArgs};
 use crate::Error;
-use crate::analysis::advise::{Constraints, advise};
+use crate::analysis::advise::{AdviseOptions, Constraints, advise_with};
+use crate::analysis::work::CostMeasure;
 use crate::equations::{self, Flag, Kind, systems};
 
+const ADVISE_HELP: &str = "\
+Each method that meets every constraint is then timed on the scene at its substep, alone on one
+thread, one method after another, with teq work's timer (a warm-up run, then repeats until at
+least 20 ms are timed; the median): a run of one step gives the run's fixed costs (the
+factorization, the start, one comparison with the exact solution), a run of S steps the steps,
+S doubled from 2 until the steps take 2 ms beyond the fixed costs; time_per_frame = substeps
+(T(S) - T(1)) / (S - 1) seconds, and timed_steps = S. That is about 0.05 s per method (about ten
+steps where a step takes longer than 2 ms). A method meeting no constraint at any substep count,
+or whose timed run fails, gets no time (null, '-').
+cheapest is the method meeting every constraint with the least time_per_frame (--cost time, the
+default) or the fewest force evaluations plus linear solves per frame (--cost evals, and always
+with --no-timings, which leaves the times out: the same inputs then give byte-identical output).";
+
 #[derive(Debug, Args)]
+#[command(after_long_help = ADVISE_HELP)]
 pub struct AdviseArgs {
     #[command(flatten)]
     pub methods: MethodArgs,
@@ -41,6 +56,14 @@ pub struct AdviseArgs {
     /// frame step].
     #[arg(long = "dt")]
     pub dt: Option<f64>,
+    /// What `cheapest` is chosen by: the measured time per frame, or force evaluations plus
+    /// linear solves per frame (evals with --no-timings).
+    #[arg(long, value_enum, default_value_t = CostMeasure::Time)]
+    pub cost: CostMeasure,
+    /// Leave the times out: cheapest is then by force evaluations plus linear solves, and the
+    /// same inputs give byte-identical output.
+    #[arg(long)]
+    pub no_timings: bool,
     #[command(flatten)]
     pub output: OutputArgs,
 }
@@ -374,6 +397,14 @@ fn scene_equation(
 }
 
 pub fn run(a: AdviseArgs) -> anyhow::Result<ExitCode> {
+    if a.no_timings && a.cost == CostMeasure::Time && super::work::cost_given() {
+        return Err(Error::invalid(
+            "--cost",
+            "time",
+            "evals when --no-timings leaves the times out",
+        )
+        .into());
+    }
     if let Some(g) = a.gravity
         && !g.is_finite()
     {
@@ -450,7 +481,11 @@ pub fn run(a: AdviseArgs) -> anyhow::Result<ExitCode> {
     {
         return Err(Error::invalid("--dt", dt, "a finite step > 0").into());
     }
-    let report = advise(&methods, &equation, c, a.dt)?;
+    let opts = AdviseOptions {
+        timings: !a.no_timings,
+        cost: a.cost,
+    };
+    let report = advise_with(&methods, &equation, c, a.dt, opts)?;
     a.output.write(&report)?;
     Ok(ExitCode::SUCCESS)
 }

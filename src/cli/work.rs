@@ -132,7 +132,7 @@ pub fn run(a: WorkArgs) -> anyhow::Result<ExitCode> {
 }
 
 /// Whether `--cost` was given on the command line (its default is `time`).
-fn cost_given() -> bool {
+pub(super) fn cost_given() -> bool {
     super::command_line()
         .iter()
         .any(|a| a == "--cost" || a.starts_with("--cost="))

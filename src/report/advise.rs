@@ -5,6 +5,7 @@ use serde::Serialize;
 use super::num::{self, human, human_opt};
 use super::{Report, Table};
 use crate::analysis::advise::AdviceReport;
+use crate::analysis::work::CostMeasure;
 
 #[derive(Serialize)]
 pub struct AdviceRow {
@@ -28,6 +29,15 @@ pub struct AdviceRow {
     k_max: Option<f64>,
     meets: bool,
     cheapest: bool,
+    /// With timings only (every row then has the column; empty where not timed).
+    #[serde(skip_serializing_if = "Option::is_none", serialize_with = "timed")]
+    time_per_frame: Option<Option<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    timed_steps: Option<Option<u64>>,
+}
+
+fn timed<S: serde::Serializer>(v: &Option<Option<f64>>, s: S) -> Result<S::Ok, S::Error> {
+    num::opt(&v.flatten(), s)
 }
 
 fn yes(b: bool) -> String {
@@ -56,12 +66,15 @@ impl Report for AdviceReport {
                 k_max: m.k_max,
                 meets: m.meets,
                 cheapest: self.cheapest.as_deref() == Some(&m.method),
+                time_per_frame: m.timing.map(|t| t.time_per_frame),
+                timed_steps: m.timing.map(|t| t.timed_steps),
             })
             .collect()
     }
 
     fn table(&self) -> Table {
-        let mut t = Table::new(&[
+        let timed = self.cost.is_some();
+        let mut head = vec![
             "method",
             "stable@frame",
             "monotone@frame",
@@ -70,11 +83,12 @@ impl Report for AdviceReport {
             "limited by",
             "f/frame",
             "solves/frame",
-            "amp loss/s",
-            "period err",
-            "K_max",
-        ])
-        .drop_first(&[
+        ];
+        if timed {
+            head.push("time/frame");
+        }
+        head.extend(["amp loss/s", "period err", "K_max"]);
+        let mut t = Table::new(&head).drop_first(&[
             "K_max",
             "solves/frame",
             "period err",
@@ -102,7 +116,7 @@ impl Report for AdviceReport {
             } else {
                 ""
             };
-            t.rows.push(vec![
+            let mut row = vec![
                 format!("{}{star}", m.method),
                 yes(m.stable_at_frame),
                 m.monotone_at_frame.map(yes).unwrap_or("-".into()),
@@ -121,18 +135,35 @@ impl Report for AdviceReport {
                 m.linear_solves_per_frame
                     .map(|n| n.to_string())
                     .unwrap_or("-".into()),
+            ];
+            if timed {
+                row.push(m.time_per_frame().map(human).unwrap_or_else(|| "-".into()));
+            }
+            row.extend([
                 human_opt(m.amplitude_loss_per_second),
                 human_opt(m.period_error),
                 human_opt(m.k_max),
             ]);
+            t.rows.push(row);
         }
         if let Some(v) = &self.visible_mode {
             t.notes.push(format!(
                 "amp loss/s and period err: of the visible mode, {v}, at the substep"
             ));
         }
+        if timed {
+            t.notes.push(
+                "time/frame: the wall time in seconds of a frame at the substep, measured on this machine (a run's fixed costs taken out)"
+                    .into(),
+            );
+        }
+        let by = match self.cost {
+            Some(CostMeasure::Time) => ", by time/frame",
+            Some(CostMeasure::Evals) => ", by force evaluations plus solves",
+            None => "",
+        };
         t.notes.push(match &self.cheapest {
-            Some(m) => format!("cheapest meeting every constraint (*): {m}"),
+            Some(m) => format!("cheapest meeting every constraint (*){by}: {m}"),
             None => "no method meets every constraint".into(),
         });
         t.notes.push("K_max: the stiffest spring (per unit mass) each method keeps stable at the frame step, (Omega_crit / dt)^2".into());

@@ -683,6 +683,10 @@ cases! {
     advise_system_bad_mtx: ["advise", "-e", "system", "--stiffness", "@/m_range.mtx"] => USAGE, ["--stiffness", "m_range.mtx", "line 3"];
     advise_unknown_method: ["advise", "-m", "xnotesx"] => USAGE, ["-m", "'xnotesx'"];
     advise_beta_without_newmark: ["advise", "--beta", "0.3"] => USAGE, ["--beta", "'0.3'"];
+    advise_bad_cost: ["advise", "--cost", "fastest"] => USAGE, ["--cost", "'fastest'", "time, evals"];
+    advise_cost_empty: ["advise", "--cost", ""] => USAGE, ["--cost"];
+    advise_time_without_timings: ["advise", "--no-timings", "--cost", "time"] => USAGE, ["--cost", "'time'", "--no-timings"];
+    advise_time_without_timings_eq: ["advise", "--no-timings", "--cost=time"] => USAGE, ["--cost", "'time'", "--no-timings"];
 
     // ------------------------------------------------------------------ check, cases ---
     check_no_files: ["check"] => USAGE, ["FILES"];

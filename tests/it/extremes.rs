@@ -228,7 +228,8 @@ fn advise_json(args: &[&str], dir: Option<&std::path::Path>) -> serde_json::Valu
         cmd.current_dir(d);
     }
     let out = cmd
-        .args(["advise", "-f", "json"])
+        // Substeps and K_max, not times: deterministic.
+        .args(["advise", "--no-timings", "-f", "json"])
         .args(args)
         .assert()
         .success()

@@ -841,7 +841,7 @@ fn fuzz_scene_files() {
             .join(format!("s{}.toml", n.fetch_add(1, Ordering::Relaxed)));
         std::fs::write(&p, &text).unwrap();
         let out = super::teq()
-            .args(["advise", "-m", "fe,se,be", "--scene"])
+            .args(["advise", "--no-timings", "-m", "fe,se,be", "--scene"])
             .arg(&p)
             .timeout(Duration::from_secs(20))
             .output()

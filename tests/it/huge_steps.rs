@@ -159,7 +159,8 @@ fn a_heavily_damped_mode_is_judged_at_its_fast_scaled_step() {
 
 fn advise(args: &[&str]) -> serde_json::Value {
     let out = teq()
-        .args(["advise", "-f", "json"])
+        // Substeps, not times: deterministic.
+        .args(["advise", "--no-timings", "-f", "json"])
         .args(args)
         .assert()
         .success()

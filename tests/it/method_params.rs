@@ -108,7 +108,8 @@ fn a_scene_lists_parameterised_methods_as_the_command_line_does() {
         let out = teq()
             .arg("advise")
             .args(args)
-            .args(["-f", "json"])
+            // The two method lists are compared whole: no times in them.
+            .args(["--no-timings", "-f", "json"])
             .assert()
             .success();
         serde_json::from_slice(&out.get_output().stdout).unwrap()

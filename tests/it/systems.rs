@@ -363,10 +363,10 @@ fn advise_finds_the_substeps_a_frame_needs() {
     // With no accuracy asked, one trapezoidal step a frame (2 force evaluations, 1 solve) is
     // cheaper than 9 symplectic Euler steps or 6 RK4 steps.
     assert_eq!(r.cheapest.as_deref(), Some("trapezoidal"));
-    // The JSON names substeps_per_frame and cheapest.
+    // The JSON names substeps_per_frame and cheapest (by the counts: --cost evals, timed).
     let out = teq()
         .args([
-            "advise", "-m", "se,rk4", "-e", "spring", "--k", "1e6", "-f", "json",
+            "advise", "-m", "se,rk4", "-e", "spring", "--k", "1e6", "--cost", "evals", "-f", "json",
         ])
         .assert()
         .success()
@@ -379,6 +379,111 @@ fn advise_finds_the_substeps_a_frame_needs() {
         "9 evaluations against RK4's 24"
     );
     assert_eq!(v["methods"][0]["substeps_per_frame"], 9);
+}
+
+/// `teq advise` with the given arguments on a stiff spring: standard output.
+fn advise_out(args: &[&str]) -> Vec<u8> {
+    teq()
+        .args(["advise", "-e", "spring", "--k", "1e6"])
+        .args(args)
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone()
+}
+
+#[test]
+fn advise_without_timings_is_byte_identical_and_names_no_time() {
+    let m = ["-m", "fe,se,rk4,trapezoidal"];
+    for f in ["table", "json", "csv"] {
+        let args = [&m[..], &["--no-timings", "-f", f]].concat();
+        let first = advise_out(&args);
+        assert_eq!(first, advise_out(&args), "-f {f}: two runs differ");
+        // --no-timings chooses by the counts: --cost evals says the same, byte for byte.
+        let evals = [&args[..], &["--cost", "evals"]].concat();
+        assert_eq!(first, advise_out(&evals), "-f {f}: with --cost evals");
+        let text = String::from_utf8(first).unwrap();
+        for word in ["time_per_frame", "timed_steps", "time/frame", "\"cost\""] {
+            assert!(!text.contains(word), "-f {f} names {word}:\n{text}");
+        }
+    }
+}
+
+#[test]
+fn advise_cost_evals_picks_the_fewest_evaluations() {
+    // K = 1e6 at 60 fps, undamped: omega = 1000. One force evaluation a step for symplectic
+    // Euler (stable for omega dt < 2), four for RK4 (< 2 sqrt 2), three for RK3 (< sqrt 3);
+    // forward Euler is unstable at every step. Closed forms: ceil(omega / 60 / limit) steps.
+    let omega: f64 = 1000.0;
+    let steps = |limit: f64| (omega / 60.0 / limit).ceil() as u64;
+    let expect = [
+        ("symplectic-euler", steps(2.0), 1),
+        ("rk4", steps(8f64.sqrt()), 4),
+        ("rk3", steps(3f64.sqrt()), 3),
+    ];
+    let fewest = expect.iter().min_by_key(|(_, n, s)| n * s).unwrap().0;
+    assert_eq!(fewest, "symplectic-euler", "9 against 24 and 30");
+    let out = advise_out(&["-m", "fe,se,rk4,rk3", "--cost", "evals", "-f", "json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    assert_eq!(v["cost"], "evals");
+    assert_eq!(v["cheapest"], fewest);
+    for (name, n, stages) in expect {
+        let row = v["methods"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["method"] == name)
+            .unwrap();
+        assert_eq!(row["substeps_per_frame"], n, "{name}");
+        assert_eq!(row["force_evals_per_frame"], n * stages, "{name}");
+        // Timed all the same (the times are reported, only not chosen by).
+        assert!(
+            row["time_per_frame"].as_f64().is_some_and(|t| t > 0.0),
+            "{row}"
+        );
+    }
+    assert_eq!(v["methods"][0]["meets"], false, "forward Euler");
+}
+
+#[test]
+fn advise_with_timings_names_the_fastest_timed_row() {
+    // Only the output's consistency with itself: every method meeting the constraints has a
+    // positive finite time, the others none, and cheapest is the least time.
+    let out = advise_out(&["-m", "fe,se,rk4,trapezoidal,be", "-f", "json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    assert_eq!(v["cost"], "time");
+    let mut best: Option<(f64, String)> = None;
+    for row in v["methods"].as_array().unwrap() {
+        let name = row["method"].as_str().unwrap().to_string();
+        if row["substeps_per_frame"].is_null() {
+            assert!(row["time_per_frame"].is_null(), "{row}");
+            assert!(row["timed_steps"].is_null(), "{row}");
+            continue;
+        }
+        let t = row["time_per_frame"].as_f64().unwrap();
+        assert!(t.is_finite() && t > 0.0, "{row}");
+        assert!(row["timed_steps"].as_u64().unwrap() >= 2, "{row}");
+        if best.as_ref().is_none_or(|(b, _)| t < *b) {
+            best = Some((t, name));
+        }
+    }
+    assert_eq!(v["methods"][0]["time_per_frame"], serde_json::Value::Null);
+    assert_eq!(v["cheapest"], best.unwrap().1.as_str());
+    // CSV and the table carry the same column.
+    let csv = String::from_utf8(advise_out(&["-m", "fe,se", "-f", "csv"])).unwrap();
+    let head = csv.lines().next().unwrap();
+    assert!(head.ends_with(",time_per_frame,timed_steps"), "{head}");
+    assert!(
+        csv.lines().nth(1).unwrap().ends_with(",,"),
+        "forward Euler: {csv}"
+    );
+    let table = String::from_utf8(advise_out(&["-m", "fe,se", "-f", "table"])).unwrap();
+    assert!(table.contains("time/frame"), "{table}");
+    assert!(
+        table.contains(", by time/frame: symplectic-euler"),
+        "{table}"
+    );
 }
 
 fn refused(args: &[&str], needles: &[&str]) {
