@@ -25,9 +25,9 @@ pub const MAX_REPEATS: u32 = 10_000;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum CostMeasure {
-    /// Median wall time of the step loop.
+    /// Median wall time of the step loop (advise: of a frame).
     Time,
-    /// Force evaluations.
+    /// Force evaluations (advise: plus linear solves, per frame).
     Evals,
 }
 

@@ -17,13 +17,15 @@ Each method that meets every constraint is then timed on the scene at its subste
 thread, one method after another, with teq work's timer (a warm-up run, then repeats until at
 least 20 ms are timed; the median): a run of one step gives the run's fixed costs (the
 factorization, the start, one comparison with the exact solution), a run of S steps the steps,
-S doubled from 2 until the steps take 2 ms beyond the fixed costs; time_per_frame = substeps
-(T(S) - T(1)) / (S - 1) seconds, and timed_steps = S. That is about 0.05 s per method (about ten
-steps where a step takes longer than 2 ms). A method meeting no constraint at any substep count,
-or whose timed run fails, gets no time (null, '-').
+S doubled from 2 until the steps take 2 ms, and at least the fixed costs, beyond the fixed
+costs; time_per_frame = substeps (T(S) - T(1)) / (S - 1) seconds, timed_steps = S. That is
+about 50 ms per method where a step is cheap, more under load; where steps are dear, about
+twenty steps plus a few times the fixed costs. A method meeting no constraint at any substep
+count, or whose timed run fails, gets no time (null in JSON, empty in CSV, '-' in the table).
 cheapest is the method meeting every constraint with the least time_per_frame (--cost time, the
 default) or the fewest force evaluations plus linear solves per frame (--cost evals, and always
-with --no-timings, which leaves the times out: the same inputs then give byte-identical output).";
+with --no-timings, which leaves the times out: the same inputs then give byte-identical output;
+JSON then has no cost, time_per_frame or timed_steps fields).";
 
 #[derive(Debug, Args)]
 #[command(after_long_help = ADVISE_HELP)]
