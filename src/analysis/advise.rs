@@ -25,9 +25,9 @@ use crate::num::field as num;
 /// The most substeps per frame tried.
 pub const MAX_SUBSTEPS: u64 = 10_000_000;
 
-/// A timed run holds enough steps (doubled from 2) that they take at least this long, and at
-/// least the run's fixed costs, beyond those fixed costs.
-pub const TIMED_STEPS_S: f64 = 0.002;
+/// A timed run holds enough steps (from 2) that they take at least this long, and at least the
+/// run's fixed costs, beyond those fixed costs.
+pub const TIMED_STEPS_S: f64 = 0.01;
 /// The most steps in a timed run (a step of a nanosecond stops here).
 pub const MAX_TIMED_STEPS: u64 = 1 << 24;
 
@@ -54,8 +54,8 @@ impl AdviseOptions {
 /// of `h` and compares its last state with the exact solution once. Its fixed costs are
 /// measured by a run of one step and taken out: `time_per_frame = substeps (T(steps) - T(1)) /
 /// (steps - 1)`, each `T` the median of `teq work`'s timed repeats (a warm-up, then repeats
-/// until 20 ms are timed). The steps are as many (doubled from 2) as take [`TIMED_STEPS_S`],
-/// and at least the fixed costs, beyond the fixed costs; should the difference still not be
+/// until 20 ms are timed). The steps are as many (from 2, multiplied by 2 to 64 a try) as take
+/// [`TIMED_STEPS_S`], and at least the fixed costs, beyond the fixed costs; should the difference still not be
 /// positive at [`MAX_TIMED_STEPS`], `time_per_frame = substeps T(steps) / steps`, an upper
 /// bound.
 #[derive(Clone, Copy, Debug, Serialize)]
@@ -362,8 +362,8 @@ fn time_frame(method: &Method, eq: &AnyEquation, h: f64, substeps: u64) -> Resul
     let fixed = time_run(method, eq, h, 1)?;
     // The steps must take TIMED_STEPS_S, and at least the fixed costs, beyond the one-step run.
     let want = TIMED_STEPS_S.max(fixed.median_s);
-    // The fewest steps (doubled from 2) whose faster of two runs takes that long: a run is
-    // only ever slowed by what else the machine does.
+    // Enough steps (from 2) that one run takes that long: each try multiplies the steps by
+    // what the last one says is missing (with a margin), by 2 to 64.
     let mut steps = 2u64;
     loop {
         crate::cancel::check()?;
@@ -371,24 +371,27 @@ fn time_frame(method: &Method, eq: &AnyEquation, h: f64, substeps: u64) -> Resul
             samples: 1,
             ..RunPlan::new(h, steps)
         };
-        let mut fastest = f64::INFINITY;
-        for _ in 0..2 {
-            let r = run(method, eq, &plan)?;
-            if r.failure.is_some() {
-                return Ok(FrameTiming::NONE);
-            }
-            fastest = fastest.min(r.wall_s);
+        let r = run(method, eq, &plan)?;
+        if r.failure.is_some() {
+            return Ok(FrameTiming::NONE);
         }
-        if fastest - fixed.median_s >= want || steps >= MAX_TIMED_STEPS {
+        let beyond = r.wall_s - fixed.median_s;
+        if beyond >= want || steps >= MAX_TIMED_STEPS {
             break;
         }
-        steps = (steps * 2).min(MAX_TIMED_STEPS);
+        let factor = if beyond > 0.0 {
+            (1.25 * want / beyond).clamp(2.0, 64.0)
+        } else {
+            2.0
+        };
+        steps = ((steps as f64 * factor).ceil() as u64).min(MAX_TIMED_STEPS);
     }
-    // Timed; a median under half of that beyond the fixed run (the machine was busy while the
-    // steps were chosen) doubles the steps and times them again.
+    // Timed; a median under 3/4 of that beyond the fixed run (the machine was busy while the
+    // steps were chosen: a run is only ever slowed by what else it does) doubles the steps and
+    // times them again.
     let timed = loop {
         let t = time_run(method, eq, h, steps)?;
-        if t.median_s - fixed.median_s >= 0.5 * want || steps >= MAX_TIMED_STEPS {
+        if t.median_s - fixed.median_s >= 0.75 * want || steps >= MAX_TIMED_STEPS {
             break t;
         }
         steps = (steps * 2).min(MAX_TIMED_STEPS);

@@ -17,10 +17,10 @@ Each method that meets every constraint is then timed on the scene at its subste
 thread, one method after another, with teq work's timer (a warm-up run, then repeats until at
 least 20 ms are timed; the median): a run of one step gives the run's fixed costs (the
 factorization, the start, one comparison with the exact solution), a run of S steps the steps,
-S doubled from 2 until the steps take 2 ms, and at least the fixed costs, beyond the fixed
+S grown from 2 until the steps take 10 ms, and at least the fixed costs, beyond the fixed
 costs; time_per_frame = substeps (T(S) - T(1)) / (S - 1) seconds, timed_steps = S. That is
-about 50 ms per method where a step is cheap, more under load; where steps are dear, about
-twenty steps plus a few times the fixed costs. A method meeting no constraint at any substep
+about 60 ms per method where a step is cheap, more under load; where the fixed costs exceed
+10 ms, about ten times those costs. A method meeting no constraint at any substep
 count, or whose timed run fails, gets no time (null in JSON, empty in CSV, '-' in the table).
 cheapest is the method meeting every constraint with the least time_per_frame (--cost time, the
 default) or the fewest force evaluations plus linear solves per frame (--cost evals, and always
