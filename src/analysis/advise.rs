@@ -55,9 +55,9 @@ impl AdviseOptions {
 /// measured by a run of one step and taken out: `time_per_frame = substeps (T(steps) - T(1)) /
 /// (steps - 1)`, each `T` the median of `teq work`'s timed repeats (a warm-up, then repeats
 /// until 20 ms are timed). The steps are as many (from 2, multiplied by 2 to 64 a try) as take
-/// [`TIMED_STEPS_S`], and at least the fixed costs, beyond the fixed costs; should the difference still not be
-/// positive at [`MAX_TIMED_STEPS`], `time_per_frame = substeps T(steps) / steps`, an upper
-/// bound.
+/// [`TIMED_STEPS_S`], and at least the fixed costs, beyond the fixed costs; should the
+/// difference still not be positive at [`MAX_TIMED_STEPS`], `time_per_frame = substeps
+/// T(steps) / steps`, an upper bound.
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct FrameTiming {
     /// Seconds of wall time a frame takes at the substep, on this machine; null when the
