@@ -8,10 +8,27 @@ use serde::Deserialize;
 
 use super::{ArgValue, EquationArgs, MethodArgs, OutputArgs};
 use crate::Error;
-use crate::analysis::advise::{Constraints, advise};
+use crate::analysis::advise::{AdviseOptions, Constraints, advise_with};
+use crate::analysis::work::CostMeasure;
 use crate::equations::{self, Flag, Kind, systems};
 
+const ADVISE_HELP: &str = "\
+Each method that meets every constraint is then timed on the scene at its substep, alone on one
+thread, one method after another, with teq work's timer (a warm-up run, then repeats until at
+least 20 ms are timed; the median): a run of one step gives the run's fixed costs (the
+factorization, the start, one comparison with the exact solution), a run of S steps the steps,
+S grown from 2 until the steps take 10 ms, and at least the fixed costs, beyond the fixed
+costs; time_per_frame = substeps (T(S) - T(1)) / (S - 1) seconds, timed_steps = S. That is
+about 60 ms per method where a step is cheap, more under load; where the fixed costs exceed
+10 ms, about ten times those costs. A method meeting no constraint at any substep
+count, or whose timed run fails, gets no time (null in JSON, empty in CSV, '-' in the table).
+cheapest is the method meeting every constraint with the least time_per_frame (--cost time, the
+default) or the fewest force evaluations plus linear solves per frame (--cost evals, and always
+with --no-timings, which leaves the times out: the same inputs then give byte-identical output;
+JSON then has no cost, time_per_frame or timed_steps fields).";
+
 #[derive(Debug, Args)]
+#[command(after_long_help = ADVISE_HELP)]
 pub struct AdviseArgs {
     #[command(flatten)]
     pub methods: MethodArgs,
@@ -41,6 +58,14 @@ pub struct AdviseArgs {
     /// frame step].
     #[arg(long = "dt")]
     pub dt: Option<f64>,
+    /// What `cheapest` is chosen by: the measured time per frame, or force evaluations plus
+    /// linear solves per frame (evals with --no-timings).
+    #[arg(long, value_enum, default_value_t = CostMeasure::Time)]
+    pub cost: CostMeasure,
+    /// Leave the times out: cheapest is then by force evaluations plus linear solves, and the
+    /// same inputs give byte-identical output.
+    #[arg(long)]
+    pub no_timings: bool,
     #[command(flatten)]
     pub output: OutputArgs,
 }
@@ -374,6 +399,14 @@ fn scene_equation(
 }
 
 pub fn run(a: AdviseArgs) -> anyhow::Result<ExitCode> {
+    if a.no_timings && a.cost == CostMeasure::Time && super::work::cost_given() {
+        return Err(Error::invalid(
+            "--cost",
+            "time",
+            "evals when --no-timings leaves the times out",
+        )
+        .into());
+    }
     if let Some(g) = a.gravity
         && !g.is_finite()
     {
@@ -450,7 +483,11 @@ pub fn run(a: AdviseArgs) -> anyhow::Result<ExitCode> {
     {
         return Err(Error::invalid("--dt", dt, "a finite step > 0").into());
     }
-    let report = advise(&methods, &equation, c, a.dt)?;
+    let opts = AdviseOptions {
+        timings: !a.no_timings,
+        cost: a.cost,
+    };
+    let report = advise_with(&methods, &equation, c, a.dt, opts)?;
     a.output.write(&report)?;
     Ok(ExitCode::SUCCESS)
 }
