@@ -11,6 +11,7 @@ mod alpha_methods;
 mod bad_inputs;
 mod baselines;
 mod bdf2_bathe;
+mod bitwise;
 mod bounded;
 mod cli;
 mod conventions;

@@ -1,0 +1,188 @@
+//! Bit-for-bit results of the step loop: RK4 and symplectic Euler as teq runs them (`run`, the
+//! loop of `sweep`, `order` and `work`) against plain loops written here with the same
+//! operations in the same order, and no fused multiply-add. IEEE 754 rounds each of these
+//! operations exactly, so equal bits here mean equal bits on any x86-64 CPU; a build that
+//! contracted `a * b + c` into one FMA rounds once instead of twice and fails (the FMA loops
+//! below show that it would be seen).
+
+use teq::analysis::run::{RunPlan, run};
+use teq::equations::{AnyEquation, Params};
+use teq::methods::{Method, MethodOptions};
+
+/// The oscillator `x'' = -K x - D v` from `(x0, v0)`.
+#[derive(Clone, Copy, Debug)]
+struct Case {
+    k: f64,
+    d: f64,
+    x0: f64,
+    v0: f64,
+    h: f64,
+    steps: u64,
+}
+
+const CASES: [Case; 4] = [
+    Case {
+        k: 1.0,
+        d: 0.0,
+        x0: 1.0,
+        v0: 0.0,
+        h: 1e-3,
+        steps: 100_000,
+    },
+    Case {
+        k: 7.3,
+        d: 0.0,
+        x0: -0.4,
+        v0: 2.5,
+        h: 0.013,
+        steps: 20_000,
+    },
+    Case {
+        k: 2.0,
+        d: 0.3,
+        x0: 1.0,
+        v0: -1.0,
+        h: 0.01,
+        steps: 5_000,
+    },
+    Case {
+        k: 0.61,
+        d: 1.7,
+        x0: 0.25,
+        v0: 3.0,
+        h: 0.37,
+        steps: 333,
+    },
+];
+
+/// The acceleration as the oscillator evaluates it: `(-K) x`, minus `D v` when damped.
+fn accel(c: &Case, x: f64, v: f64) -> f64 {
+    let spring = -c.k * x;
+    if c.d == 0.0 { spring } else { spring - c.d * v }
+}
+
+/// Classic RK4 on `y = (x, v)`, `y' = (v, a(x, v))`: stage `Y_i = y + (h a_ij) K_j` (one
+/// nonzero `a_ij` a row), then `y += (h b_i) K_i` for `i = 1..4` in turn.
+fn rk4(c: &Case) -> (f64, f64) {
+    let h = c.h;
+    let (a2, a3, a4) = (h * 0.5, h * 0.5, h * 1.0);
+    let b = [
+        h * (1.0 / 6.0),
+        h * (1.0 / 3.0),
+        h * (1.0 / 3.0),
+        h * (1.0 / 6.0),
+    ];
+    let (mut x, mut v) = (c.x0, c.v0);
+    for _ in 0..c.steps {
+        let k1 = (v, accel(c, x, v));
+        let y2 = (x + a2 * k1.0, v + a2 * k1.1);
+        let k2 = (y2.1, accel(c, y2.0, y2.1));
+        let y3 = (x + a3 * k2.0, v + a3 * k2.1);
+        let k3 = (y3.1, accel(c, y3.0, y3.1));
+        let y4 = (x + a4 * k3.0, v + a4 * k3.1);
+        let k4 = (y4.1, accel(c, y4.0, y4.1));
+        for (bi, k) in b.into_iter().zip([k1, k2, k3, k4]) {
+            x += bi * k.0;
+            v += bi * k.1;
+        }
+    }
+    (x, v)
+}
+
+/// Symplectic Euler, velocity first: `v += h a(x, v)`, then `x += h v`.
+fn symplectic_euler(c: &Case) -> (f64, f64) {
+    let (mut x, mut v) = (c.x0, c.v0);
+    for _ in 0..c.steps {
+        v += c.h * accel(c, x, v);
+        x += c.h * v;
+    }
+    (x, v)
+}
+
+/// The same symplectic Euler with every `a * b + c` fused.
+fn symplectic_euler_fma(c: &Case) -> (f64, f64) {
+    let (mut x, mut v) = (c.x0, c.v0);
+    for _ in 0..c.steps {
+        let a = if c.d == 0.0 {
+            -c.k * x
+        } else {
+            (-c.d).mul_add(v, -c.k * x)
+        };
+        v = c.h.mul_add(a, v);
+        x = c.h.mul_add(v, x);
+    }
+    (x, v)
+}
+
+/// teq's final `(x, v)` of `method` on the case, read from the run's recording (whose last
+/// sample is the final step).
+fn teq(method: &str, c: &Case) -> (f64, f64) {
+    let p = Params {
+        k: Some(c.k),
+        d: Some(c.d),
+        x0: Some(c.x0),
+        v0: Some(c.v0),
+        ..Params::default()
+    };
+    let eq = AnyEquation::from_name("oscillator", &p).unwrap();
+    let m = Method::from_name(method, &MethodOptions::default()).unwrap();
+    let plan = RunPlan {
+        record: true,
+        ..RunPlan::new(c.h, c.steps)
+    };
+    let r = run(&m, &eq, &plan).unwrap();
+    let rec = r.recording.unwrap();
+    let (t, x, v) = (
+        rec.t.last().unwrap(),
+        rec.x.last().unwrap(),
+        rec.v.last().unwrap(),
+    );
+    assert_eq!(
+        *t,
+        c.steps as f64 * c.h,
+        "{method} {c:?}: the last sample is the last step"
+    );
+    (x[0], v[0])
+}
+
+fn bits((x, v): (f64, f64)) -> (u64, u64) {
+    (x.to_bits(), v.to_bits())
+}
+
+#[test]
+fn rk4_is_bitwise_the_plain_loop() {
+    for c in &CASES {
+        assert_eq!(bits(teq("rk4", c)), bits(rk4(c)), "{c:?}");
+    }
+}
+
+#[test]
+fn symplectic_euler_is_bitwise_the_plain_loop_and_not_the_fused_one() {
+    for c in &CASES {
+        let plain = symplectic_euler(c);
+        assert_eq!(bits(teq("symplectic-euler", c)), bits(plain), "{c:?}");
+        assert_ne!(
+            bits(plain),
+            bits(symplectic_euler_fma(c)),
+            "{c:?}: FMA would show"
+        );
+    }
+}
+
+/// The spring `K = 1` from `(1, 0)` as docs/perf/rk4.c computes it (gcc -O3 -march=native
+/// -ffp-contract=off): `rk4 1000000 1e-3` printed these bits, an implementation in another
+/// language and compiler.
+#[test]
+fn rk4_on_the_spring_is_bitwise_the_c_loop() {
+    let c = Case {
+        k: 1.0,
+        d: 0.0,
+        x0: 1.0,
+        v0: 0.0,
+        h: 1e-3,
+        steps: 1_000_000,
+    };
+    let c_bits = (0x3fe1ff026794e3d6, 0xbfea75cc1509785f);
+    assert_eq!(bits(rk4(&c)), c_bits);
+    assert_eq!(bits(teq("rk4", &c)), c_bits);
+}
