@@ -1,5 +1,6 @@
-//! `cargo bench`: steps per second of every method on the spring and on a 100-DOF system, the
-//! hand-written loops the generic steppers are measured against, and the analyses.
+//! `cargo bench`: steps per second of every method on the spring, on a 100-DOF system and on the
+//! 99 856-DOF grid (symplectic Euler), the hand-written loops the generic steppers are measured
+//! against, and the analyses.
 
 use std::hint::black_box;
 
@@ -166,5 +167,99 @@ mod analyses {
         let ms = Method::parse_list("notes", &MethodOptions::default()).unwrap();
         let counts = step_counts(10.0, 1e-3, 0.3, 14).unwrap();
         bencher.bench(|| black_box(order(&ms, &e, 10.0, &counts).unwrap()));
+    }
+}
+
+mod sparse {
+    use super::*;
+    use teq::input::MatrixData;
+    use teq::linalg::Csr;
+
+    /// The 99 856-DOF grid of docs/performance.md: the 5-point Laplacian of 316 x 316 with
+    /// Rayleigh damping `D = 0 M + 0.001 K`.
+    const M: usize = 316;
+    const RAYLEIGH: (f64, f64) = (0.0, 0.001);
+    const GRID_STEPS: u64 = 20;
+    const GRID_DT: f64 = 0.01;
+
+    fn grid_k() -> Csr {
+        let n = M * M;
+        let mut t = Vec::with_capacity(5 * n);
+        for p in 0..n {
+            let (i, j) = (p / M, p % M);
+            t.push((p, p, 4.0));
+            if i + 1 < M {
+                t.extend([(p, p + M, -1.0), (p + M, p, -1.0)]);
+            }
+            if j + 1 < M {
+                t.extend([(p, p + 1, -1.0), (p + 1, p, -1.0)]);
+            }
+        }
+        Csr::from_triplets(n, n, &t)
+    }
+
+    /// teq's step loop (`integrate`) of symplectic Euler on the grid. The plan stops on decay
+    /// (which 20 steps never reach), so that the run evaluates no exact solution: the steps
+    /// alone, as `teq work` times them.
+    #[divan::bench(sample_count = 10)]
+    fn grid_316_symplectic_euler(bencher: divan::Bencher) {
+        let eq = AnyEquation::from_name(
+            "system",
+            &Params {
+                stiffness: Some(MatrixData::Sparse(grid_k())),
+                rayleigh: Some(RAYLEIGH),
+                ..Params::default()
+            },
+        )
+        .unwrap();
+        let m = method("symplectic-euler");
+        let plan = RunPlan {
+            samples: 1,
+            stop_on_decay: true,
+            ..RunPlan::new(GRID_DT, GRID_STEPS)
+        };
+        bencher
+            .counter(divan::counter::ItemsCount::new(GRID_STEPS))
+            .bench(|| {
+                with_equation!(&eq, e => {
+                    let s = m.stepper::<_, f64>(e).unwrap();
+                    with_stepper!(s, s => black_box(integrate(e, &mut s, &plan).steps_taken))
+                })
+            });
+    }
+
+    /// The same steps written out by hand over the CSR arrays, on one thread:
+    /// `a_i = -((K x)_i + (D v)_i)`, then `v += h a`, `x += h v`.
+    #[divan::bench(sample_count = 10)]
+    fn grid_316_hand_symplectic_euler(bencher: divan::Bencher) {
+        let k = grid_k();
+        let d = Csr::identity(k.rows).add_scaled(RAYLEIGH.0, &k, RAYLEIGH.1);
+        let n = k.rows;
+        let x0 = teq::equations::system::default_state(n);
+        bencher
+            .counter(divan::counter::ItemsCount::new(GRID_STEPS))
+            .bench(|| {
+                let h = black_box(GRID_DT);
+                let mut x = x0.clone();
+                let mut v = vec![0.0; n];
+                let mut a = vec![0.0; n];
+                for _ in 0..GRID_STEPS {
+                    for (i, ai) in a.iter_mut().enumerate() {
+                        let (mut sk, mut sd) = (0.0, 0.0);
+                        for p in k.indptr[i]..k.indptr[i + 1] {
+                            sk += k.values[p] * x[k.indices[p]];
+                        }
+                        for p in d.indptr[i]..d.indptr[i + 1] {
+                            sd += d.values[p] * v[d.indices[p]];
+                        }
+                        *ai = -(sk + sd);
+                    }
+                    for ((xi, vi), ai) in x.iter_mut().zip(&mut v).zip(&a) {
+                        *vi += h * ai;
+                        *xi += h * *vi;
+                    }
+                }
+                black_box((x, v))
+            });
     }
 }

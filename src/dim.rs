@@ -34,6 +34,18 @@ pub trait Dim: Copy + Send + Sync + Debug + 'static {
         work: &mut Self::Work<T>,
         f: impl FnOnce(&mut [Self::Buf<T>; K]) -> R,
     ) -> R;
+
+    /// [`Dim::with_scratch`] for a caller that overwrites every entry before it reads one: the
+    /// vectors hold whatever the last call left in them (zeros the first time), which saves a
+    /// pass over each of them per call on a large system.
+    #[inline(always)]
+    fn with_overwritten_scratch<T: Real, R, const K: usize>(
+        self,
+        work: &mut Self::Work<T>,
+        f: impl FnOnce(&mut [Self::Buf<T>; K]) -> R,
+    ) -> R {
+        self.with_scratch(work, f)
+    }
 }
 
 /// A length fixed at compile time.
@@ -118,6 +130,20 @@ impl Dim for Dynamic {
         }
         for w in work[..K].iter_mut() {
             w.fill(T::zero());
+        }
+        let s: &mut [Vec<T>; K] = (&mut work[..K])
+            .try_into()
+            .expect("work holds at least K vectors");
+        f(s)
+    }
+    #[inline]
+    fn with_overwritten_scratch<T: Real, R, const K: usize>(
+        self,
+        work: &mut Vec<Vec<T>>,
+        f: impl FnOnce(&mut [Vec<T>; K]) -> R,
+    ) -> R {
+        if work.len() < K || work.first().is_some_and(|w| w.len() != self.0) {
+            *work = vec![vec![T::zero(); self.0]; K];
         }
         let s: &mut [Vec<T>; K] = (&mut work[..K])
             .try_into()

@@ -137,6 +137,9 @@ pub struct RunRecord {
     /// The step at which the state had decayed to [`DECAY_FLOOR`] and was flushed to zero.
     pub flushed_at: Option<u64>,
     pub counts: Counts,
+    /// Seconds of the step loop: the run's own steps and bookkeeping, without the time spent
+    /// evaluating the exact solution at the samples (on a large system the action of the
+    /// exponential costs tens of products a sample, which is not the method's).
     pub wall_s: f64,
     pub recording: Option<Recording>,
 }
@@ -334,6 +337,7 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
     let bad = |z: &S::State| z.as_ref().iter().any(|c| c.is_nan() || c.abs() > overflow);
 
     let mut n = 0u64;
+    let mut exact_s = 0.0;
     'run: while n < steps && out.failure.is_none() {
         let next_sample = ((n / stride + 1) * stride).min(steps);
         while n < next_sample {
@@ -400,11 +404,13 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
         }
         // A sample: errors against the exact solution at t_n = n h.
         stepper.observe(&z, &mut x, &mut v);
+        let exact_start = Instant::now();
         exact.advance(eq, n, h);
+        exact_s += exact_start.elapsed().as_secs_f64();
         exact.copy_to(&mut xe, &mut ve);
         out.sample(eq, &mut growth, n, a0, (&x, &v), (&xe, &ve));
     }
-    out.wall_s = timer.elapsed().as_secs_f64();
+    out.wall_s = (timer.elapsed().as_secs_f64() - exact_s).max(0.0);
     let sign_changes = monitor.map(|_| signs.changes);
     out.finish(first_order, n, a0, &growth, sign_changes, counts);
     out

@@ -27,8 +27,9 @@ Columns (JSON and CSV field names in parentheses where they differ):
   sign_chg     (sign_changes) sign changes of the component that should decay without changing
                sign (- when the exact solution oscillates)
   f_evals      (force_evals) force evaluations; solves (linear_solves): linear solves
-  wall_s       seconds of this run's step loop, measured while other runs share the cores (teq
-               work times runs alone); left out with --no-timings
+  wall_s       seconds of this run's step loop (not counting the exact solution at the
+               samples), measured while other runs share the cores (teq work times runs
+               alone); left out with --no-timings
   status       ok, unstable (the exact one-step map grows), grew (the map is stable but the
                run rose 1e6 times above the exact solution), non-monotone, overflow at step n,
                solver failed at step n (JSON: {\"kind\": \"overflow\", \"step\": n})

@@ -6,6 +6,14 @@ use nalgebra::DMatrix;
 use crate::linalg::Csr;
 use crate::real::Real;
 
+/// A product with at least this many stored entries runs its rows in parallel
+/// ([`Matrix::rows_into`]): about 0.1 ms of one core's work, against the few microseconds rayon
+/// takes to share a product out and join it.
+pub const PARALLEL_ENTRIES: usize = 1 << 17;
+
+/// Rows per parallel task of a large product.
+pub const PARALLEL_ROWS: usize = 2048;
+
 /// A square matrix, dense (row-major) or sparse.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Matrix {
@@ -59,13 +67,76 @@ impl Matrix {
             }
             Matrix::Sparse(c) => {
                 for (i, yi) in y.iter_mut().enumerate().take(c.rows) {
-                    let mut s = T::zero();
-                    for p in c.indptr[i]..c.indptr[i + 1] {
-                        s += T::from_f64(c.values[p]) * x[c.indices[p]];
-                    }
-                    *yi += a * s;
+                    *yi += a * csr_row(c, i, x);
                 }
             }
+        }
+    }
+
+    /// `(A x)_i`, the row summed left to right over its stored (dense: nonzero) entries, the
+    /// sum started from zero: the same operations in the same order as [`Matrix::mul_acc`].
+    #[inline(always)]
+    fn row_product<T: Real>(&self, i: usize, x: &[T]) -> T {
+        let mut s = T::zero();
+        match self {
+            Matrix::Dense { n, data } => {
+                for (aij, xj) in data[i * n..(i + 1) * n].iter().zip(x) {
+                    if *aij != 0.0 {
+                        s += T::from_f64(*aij) * *xj;
+                    }
+                }
+            }
+            Matrix::Sparse(c) => s = csr_row(c, i, x),
+        }
+        s
+    }
+
+    /// `y = A x + B w`, or its negation, in one pass over the rows, with the operations of
+    /// `y = 0; y += 1 (A x); y += 1 (B w); y = -y` ([`Matrix::mul_acc`]) in that order, so
+    /// bitwise the same; each row reads its rows of `A` and `B` once, and a large product (at
+    /// least [`PARALLEL_ENTRIES`] stored entries) runs its rows in parallel, in blocks of
+    /// [`PARALLEL_ROWS`]. Every row is summed in its own fixed order whatever the threads, so
+    /// the result does not depend on their number.
+    pub fn rows_into<T: Real>(
+        a: &Matrix,
+        x: &[T],
+        b: Option<(&Matrix, &[T])>,
+        negate: bool,
+        y: &mut [T],
+    ) {
+        let n = y.len().min(a.n());
+        y[n..].fill(T::zero());
+        let y = &mut y[..n];
+        let entries = a.nnz() + b.map_or(0, |(b, _)| b.nnz());
+        let parallel = entries >= PARALLEL_ENTRIES && rayon::current_num_threads() > 1;
+        // Rows `r0..r0 + ys.len()` into `ys`; the sparse cases, the ones large enough to
+        // matter, with their own loops.
+        let block = |r0: usize, ys: &mut [T]| match (a, b) {
+            (Matrix::Sparse(a), None) => {
+                rows_block(ys, r0, negate, |i| csr_row(a, i, x), None::<fn(usize) -> T>)
+            }
+            (Matrix::Sparse(a), Some((Matrix::Sparse(b), w))) => rows_block(
+                ys,
+                r0,
+                negate,
+                |i| csr_row(a, i, x),
+                Some(|i| csr_row(b, i, w)),
+            ),
+            _ => rows_block(
+                ys,
+                r0,
+                negate,
+                |i| a.row_product(i, x),
+                b.map(|(b, w)| move |i| b.row_product(i, w)),
+            ),
+        };
+        if parallel {
+            use rayon::prelude::*;
+            y.par_chunks_mut(PARALLEL_ROWS)
+                .enumerate()
+                .for_each(|(c, ys)| block(c * PARALLEL_ROWS, ys));
+        } else {
+            block(0, y);
         }
     }
 
@@ -134,6 +205,39 @@ impl Matrix {
                     .map(|p| (i, c.indices[p], c.values[p]))
             }),
         }
+    }
+}
+
+/// `(A x)_i` of a CSR matrix: the row's stored entries summed left to right, from zero.
+#[inline(always)]
+fn csr_row<T: Real>(c: &Csr, i: usize, x: &[T]) -> T {
+    let (lo, hi) = (c.indptr[i], c.indptr[i + 1]);
+    let mut s = T::zero();
+    for (&j, &a) in c.indices[lo..hi].iter().zip(&c.values[lo..hi]) {
+        s += T::from_f64(a) * x[j];
+    }
+    s
+}
+
+/// `ys_k = ±(0 + 1 p(i) + 1 q(i))` for the rows `i = r0 + k`, `p` and `q` a row of each
+/// product (the operations of [`Matrix::mul_acc`] twice and a negation).
+#[inline(always)]
+fn rows_block<T: Real>(
+    ys: &mut [T],
+    r0: usize,
+    negate: bool,
+    p: impl Fn(usize) -> T,
+    q: Option<impl Fn(usize) -> T>,
+) {
+    let one = T::one();
+    for (k, yi) in ys.iter_mut().enumerate() {
+        let i = r0 + k;
+        let mut o = T::zero();
+        o += one * p(i);
+        if let Some(q) = &q {
+            o += one * q(i);
+        }
+        *yi = if negate { -o } else { o };
     }
 }
 

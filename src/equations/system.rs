@@ -837,10 +837,9 @@ impl Equation for SecondOrder {
     }
     #[inline]
     fn accel<T: Real>(&self, _t: f64, x: &[T], v: &[T], out: &mut [T]) {
-        minus_force(&self.k, self.d.as_ref(), x, v, out);
-        for o in out.iter_mut() {
-            *o = -*o;
-        }
+        // The force -(K x + D v), row by row in one pass (the operations of minus_force and
+        // a negation, in their order).
+        Matrix::rows_into(&self.k, x, self.d.as_ref().map(|d| (d, v)), true, out);
         self.mass.solve(out);
     }
     #[inline]

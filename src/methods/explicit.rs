@@ -89,8 +89,10 @@ impl<R: ConstTableau<S>, const S: usize, E: Equation, T: Real> Stepper<E, T>
         let dim = eq.dim();
         let (ha, hb, hc) = (&self.ha, &self.hb, &self.hc);
         let work_y = &mut self.work_y;
-        dim.with_scratch::<T, _, S>(&mut self.work_k, |k| {
-            dim.with_scratch::<T, _, 1>(work_y, |y| {
+        // Every stage vector is written (by `derivative`, from `y`, a copy of `z`) before it is
+        // read.
+        dim.with_overwritten_scratch::<T, _, S>(&mut self.work_k, |k| {
+            dim.with_overwritten_scratch::<T, _, 1>(work_y, |y| {
                 let y = y[0].as_mut();
                 for i in 0..S {
                     y.copy_from_slice(z.as_ref());

@@ -71,29 +71,34 @@ impl<const K: u8, E: Equation, T: Real> Stepper<E, T> for Partitioned<K, E, T> {
     ) -> Result<(), StepError> {
         let (h, half_h2) = (self.h, self.half_h2);
         let n = eq.nx();
-        eq.dim().with_scratch::<T, _, 1>(&mut self.work, |buf| {
-            let a = &mut buf[0].as_mut()[..n];
-            let (x, v) = z.as_mut().split_at_mut(n);
-            match K {
-                SYMPLECTIC_EULER_XV => {
-                    axpy(h, v, x);
-                    eq.accel(t + h.to_f64(), x, v, a);
-                    axpy(h, a, v);
-                }
-                COMMON_EXPLICIT => {
-                    eq.accel(t, x, v, a);
-                    for i in 0..n {
-                        x[i] += h * v[i] + half_h2 * a[i];
-                        v[i] += h * a[i];
+        // `accel` writes every entry of `a`.
+        eq.dim()
+            .with_overwritten_scratch::<T, _, 1>(&mut self.work, |buf| {
+                let a = &mut buf[0].as_mut()[..n];
+                let (x, v) = z.as_mut().split_at_mut(n);
+                match K {
+                    SYMPLECTIC_EULER_XV => {
+                        axpy(h, v, x);
+                        eq.accel(t + h.to_f64(), x, v, a);
+                        axpy(h, a, v);
+                    }
+                    COMMON_EXPLICIT => {
+                        eq.accel(t, x, v, a);
+                        for i in 0..n {
+                            x[i] += h * v[i] + half_h2 * a[i];
+                            v[i] += h * a[i];
+                        }
+                    }
+                    _ => {
+                        eq.accel(t, x, v, a);
+                        // v += h a, then x += h v, component by component in one pass.
+                        for ((xi, vi), ai) in x.iter_mut().zip(v.iter_mut()).zip(a.iter()) {
+                            *vi += h * *ai;
+                            *xi += h * *vi;
+                        }
                     }
                 }
-                _ => {
-                    eq.accel(t, x, v, a);
-                    axpy(h, a, v);
-                    axpy(h, v, x);
-                }
-            }
-        });
+            });
         counts.force_evals += 1;
         Ok(())
     }

@@ -186,3 +186,127 @@ fn rk4_on_the_spring_is_bitwise_the_c_loop() {
     assert_eq!(bits(rk4(&c)), c_bits);
     assert_eq!(bits(teq("rk4", &c)), c_bits);
 }
+
+/// The 5-point Laplacian of an `m x m` grid, each row's columns ascending.
+fn grid_rows(m: usize) -> Vec<Vec<(usize, f64)>> {
+    (0..m * m)
+        .map(|p| {
+            let (i, j) = (p / m, p % m);
+            let mut r = Vec::new();
+            if i > 0 {
+                r.push((p - m, -1.0));
+            }
+            if j > 0 {
+                r.push((p - 1, -1.0));
+            }
+            r.push((p, 4.0));
+            if j + 1 < m {
+                r.push((p + 1, -1.0));
+            }
+            if i + 1 < m {
+                r.push((p + m, -1.0));
+            }
+            r
+        })
+        .collect()
+}
+
+/// Symplectic Euler on `x'' = -K x - D v` with `D = alpha I + beta K` entry by entry (as
+/// `--rayleigh` forms it), each row summed over its entries left to right from zero.
+fn grid_symplectic_euler(
+    rows: &[Vec<(usize, f64)>],
+    (alpha, beta): (f64, f64),
+    h: f64,
+    steps: usize,
+    (x, v): (&mut [f64], &mut [f64]),
+) {
+    let d = |i: usize, j: usize, k: f64| {
+        if i == j {
+            alpha * 1.0 + beta * k
+        } else {
+            beta * k
+        }
+    };
+    let mut a = vec![0.0; x.len()];
+    for _ in 0..steps {
+        for (i, r) in rows.iter().enumerate() {
+            let (mut sk, mut sd) = (0.0, 0.0);
+            for &(j, k) in r {
+                sk += k * x[j];
+            }
+            for &(j, k) in r {
+                sd += d(i, j, k) * v[j];
+            }
+            a[i] = -(sk + sd);
+        }
+        for i in 0..x.len() {
+            v[i] += h * a[i];
+            x[i] += h * v[i];
+        }
+    }
+}
+
+/// A 200 x 200 grid (40 000 DOF, 2 x 199 200 stored entries: its products run in parallel):
+/// teq's symplectic Euler steps equal the plain loop bit for bit with 1, 2 and 3 threads.
+#[test]
+fn sparse_symplectic_euler_is_bitwise_the_plain_loop_for_any_thread_count() {
+    use teq::equations::Equation;
+    use teq::input::MatrixData;
+    use teq::linalg::Csr;
+    use teq::methods::Stepper;
+
+    let (m, rayleigh, h, steps) = (200, (0.1, 0.01), 0.02, 12);
+    let rows = grid_rows(m);
+    let triplets: Vec<(usize, usize, f64)> = rows
+        .iter()
+        .enumerate()
+        .flat_map(|(i, r)| r.iter().map(move |&(j, k)| (i, j, k)))
+        .collect();
+    let n = m * m;
+    let x0: Vec<f64> = (0..n).map(|i| ((i as f64) * 0.37).sin()).collect();
+    let v0: Vec<f64> = (0..n).map(|i| ((i as f64) * 1.13).cos() * 0.5).collect();
+    let p = Params {
+        stiffness: Some(MatrixData::Sparse(Csr::from_triplets(n, n, &triplets))),
+        rayleigh: Some(rayleigh),
+        x0_vec: Some(x0.clone()),
+        v0_vec: Some(v0.clone()),
+        ..Params::default()
+    };
+    let eq = AnyEquation::from_name("system", &p).unwrap();
+    let AnyEquation::System(sys) = &eq else {
+        panic!("a system")
+    };
+    let (mut xr, mut vr) = (x0.clone(), v0.clone());
+    grid_symplectic_euler(&rows, rayleigh, h, steps, (&mut xr, &mut vr));
+    let se = Method::from_name("symplectic-euler", &MethodOptions::default()).unwrap();
+    for threads in [1, 2, 3] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let (x, v) = pool.install(|| {
+            let e: &teq::equations::SecondOrder = sys;
+            let teq::methods::AnyStepper::SymplecticEuler(mut s) = se.stepper::<_, f64>(e).unwrap()
+            else {
+                panic!("symplectic Euler's stepper")
+            };
+            let mut counts = teq::methods::Counts::default();
+            let mut z = s.new_state(e);
+            s.prepare(e, h, &mut counts).unwrap();
+            s.start(e, 0.0, &x0, &v0, &mut z, &mut counts);
+            for k in 0..steps {
+                s.step(e, k as f64 * h, &mut z, &mut counts).unwrap();
+            }
+            let (mut x, mut v) = (vec![0.0; e.nx()], vec![0.0; e.nx()]);
+            s.observe(&z, &mut x, &mut v);
+            (x, v)
+        });
+        let first_diff = |a: &[f64], b: &[f64]| {
+            a.iter()
+                .zip(b)
+                .position(|(p, q)| p.to_bits() != q.to_bits())
+        };
+        assert_eq!(first_diff(&x, &xr), None, "x with {threads} threads");
+        assert_eq!(first_diff(&v, &vr), None, "v with {threads} threads");
+    }
+}

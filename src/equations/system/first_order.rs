@@ -150,8 +150,7 @@ impl Equation for FirstOrder {
     }
     #[inline]
     fn accel<T: Real>(&self, _t: f64, _x: &[T], y: &[T], out: &mut [T]) {
-        out.fill(T::zero());
-        self.j.mul_acc(y, 1.0, out);
+        Matrix::rows_into(&self.j, y, None, false, out);
     }
     fn new_factor<T: Real>(&self, stages: usize) -> DenseFactor<T> {
         DenseFactor::new(stages * self.n)
