@@ -80,6 +80,28 @@ fn spring_hand_symplectic_euler(bencher: divan::Bencher) {
         });
 }
 
+/// The trapezoidal rule on `x'' = -K x` by its closed form, written out by hand:
+/// `x1 = x0 + h/2 (v0 + v1)`, `v1 = v0 - h K/2 (x0 + x1)`, solved once for
+/// `x1 = ((1 - c) x0 + h v0) / (1 + c)` with `c = h^2 K / 4`. teq's generic implicit stepper
+/// (`spring_generic/trapezoidal`) solves the stage equation through its general path.
+#[divan::bench]
+fn spring_hand_trapezoidal(bencher: divan::Bencher) {
+    bencher
+        .counter(divan::counter::ItemsCount::new(STEPS))
+        .bench(|| {
+            let (k, h) = (black_box(1.0f64), black_box(H));
+            let c = h * h * k / 4.0;
+            let (p, q, r, s) = ((1.0 - c) / (1.0 + c), h / (1.0 + c), 0.5 * h * k, 1.0);
+            let (mut x, mut v) = (1.0f64, 0.0f64);
+            for _ in 0..STEPS {
+                let x1 = p * x + q * v;
+                v = s * v - r * (x + x1);
+                x = x1;
+            }
+            black_box((x, v))
+        });
+}
+
 fn chain(n: usize) -> AnyEquation {
     let rows: Vec<String> = (0..n)
         .map(|i| {
