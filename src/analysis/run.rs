@@ -142,8 +142,9 @@ pub struct RunRecord {
     /// The step at which the state had decayed to [`DECAY_FLOOR`] and was flushed to zero.
     pub flushed_at: Option<u64>,
     pub counts: Counts,
-    /// Wall time of the run's steps (its factorizations included), the exact solution's
-    /// samples left out.
+    /// Seconds of the step loop: the run's own steps and bookkeeping, without the time spent
+    /// evaluating the exact solution at the samples (on a large system the action of the
+    /// exponential costs tens of products a sample, which is not the method's).
     pub wall_s: f64,
     pub recording: Option<Recording>,
 }
@@ -327,7 +328,6 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
     let mut out = RunRecord::start(plan, first_order, &xe, &ve, a0, counts);
 
     let timer = Instant::now();
-    let mut exact_s = 0.0;
     out.failure = begin(eq, stepper, h, (&xe, &ve), &mut z, &mut counts);
     if let Some(r) = out.recording.as_mut() {
         push(r, 0.0, first_order, &xe, &ve);
@@ -342,6 +342,7 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
     let bad = |z: &S::State| z.as_ref().iter().any(|c| c.is_nan() || c.abs() > overflow);
 
     let mut n = 0u64;
+    let mut exact_s = 0.0;
     'run: while n < steps && out.failure.is_none() {
         let next_sample = ((n / stride + 1) * stride).min(steps);
         while n < next_sample {
@@ -408,12 +409,12 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
         }
         // A sample: errors against the exact solution at t_n = n h (its time is the exact
         // solution's, not the method's: left out of `wall_s`).
-        let sampling = Instant::now();
         stepper.observe(&z, &mut x, &mut v);
+        let exact_start = Instant::now();
         exact.advance(eq, n, h);
+        exact_s += exact_start.elapsed().as_secs_f64();
         exact.copy_to(&mut xe, &mut ve);
         out.sample(eq, &mut growth, n, a0, (&x, &v), (&xe, &ve));
-        exact_s += sampling.elapsed().as_secs_f64();
     }
     out.wall_s = (timer.elapsed().as_secs_f64() - exact_s).max(0.0);
     let sign_changes = monitor.map(|_| signs.changes);
