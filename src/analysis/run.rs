@@ -309,10 +309,9 @@ pub fn integrate<E: Equation, S: Stepper<E, f64>>(
     let (nx, nv) = (eq.nx(), eq.nv());
     let first_order = nx == 0;
     let mut counts = Counts::default();
-    let (mut x, mut v) = (vec![0.0; nx], vec![0.0; nv]);
-    let (mut xe, mut ve) = (vec![0.0; nx], vec![0.0; nv]);
-    let (mut xp, mut vp) = (vec![0.0; nx], vec![0.0; nv]);
-    let (mut ck_xp, mut ck_vp) = (vec![0.0; nx], vec![0.0; nv]);
+    let pair = || (vec![0.0; nx], vec![0.0; nv]);
+    let ((mut x, mut v), (mut xe, mut ve)) = (pair(), pair());
+    let ((mut xp, mut vp), (mut ck_xp, mut ck_vp)) = (pair(), pair());
     let mut z = stepper.new_state(eq);
     let mut checkpoint = z.clone();
     let monitor = eq.monitor();
