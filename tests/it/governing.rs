@@ -623,18 +623,12 @@ fn the_limits_table_is_in_the_equations_scaled_step() {
     let w = omegas(7);
     let rate = w[6];
     let want = fe_mode(w[0], 5.0) * rate;
-    let out = crate::teq()
-        .args(["limits", "-m", "fe", "-e", "system", "--stiffness", &k])
-        .args(["--rayleigh", "5,0", "-f", "csv"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let text = crate::stdout_of(
+        crate::teq()
+            .args(["limits", "-m", "fe", "-e", "system", "--stiffness", &k])
+            .args(["--rayleigh", "5,0", "-f", "csv"]),
     );
-    let text = String::from_utf8(out.stdout).unwrap();
-    let mut rows = csv::Reader::from_reader(text.as_bytes());
+    let mut rows = csv::Reader::from_reader(text.as_slice());
     let head = rows.headers().unwrap().clone();
     let row = rows.records().next().unwrap().unwrap();
     let col = |name: &str| -> f64 {

@@ -80,6 +80,17 @@ pub fn teq() -> assert_cmd::Command {
     assert_cmd::Command::cargo_bin("teq").unwrap()
 }
 
+/// The standard output of a teq command that must succeed (its stderr in the failure).
+pub fn stdout_of(cmd: &mut assert_cmd::Command) -> Vec<u8> {
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out.stdout
+}
+
 /// K of a chain of n unit masses and unit springs fixed at both ends, as an inline matrix.
 pub fn fixed_chain(n: usize) -> String {
     let rows: Vec<String> = (0..n)

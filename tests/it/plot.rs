@@ -634,36 +634,19 @@ fn a_system_region_map_marks_the_modes_outside_the_stable_set() {
 fn a_work_figure_takes_the_budget_of_teq_work() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("w.png");
-    teq()
-        .args([
-            "plot",
-            "work",
-            "-e",
-            "spring",
-            "--no-timings",
-            "--points",
-            "3",
-        ])
-        .args(["--max-steps", "1", "-o"])
-        .arg(&out)
+    let work = |budget: &str| {
+        let mut cmd = teq();
+        cmd.args(["plot", "work", "-e", "spring", "--no-timings"])
+            .args(["--points", "3", "--max-steps", budget, "-o"])
+            .arg(&out);
+        cmd
+    };
+    work("1")
         .assert()
         .code(2)
         .stderr(predicates::str::contains("over the budget of 1.0e0"));
     assert!(!out.exists());
-    teq()
-        .args([
-            "plot",
-            "work",
-            "-e",
-            "spring",
-            "--no-timings",
-            "--points",
-            "3",
-        ])
-        .args(["--max-steps", "1e9", "-o"])
-        .arg(&out)
-        .assert()
-        .success();
+    work("1e9").assert().success();
     assert!(out.exists());
     teq()
         .args(["plot", "trajectory", "--max-steps", "1e9", "-o"])

@@ -103,19 +103,14 @@ fn work_on_a_grid_matches_each_methods_modal_map() {
     let (n, k) = (20usize, 2.5);
     let path = grid_file(dir.path(), n, k);
     let methods = "symplectic-euler,rk4,trapezoidal,backward-euler,generalized-alpha";
-    let out = teq()
-        .args(["work", "-m", methods, "-e", "system", "--stiffness"])
-        .arg(&path)
-        .args(["--t-end", "3", "--dt", "0.01:0.2", "--points", "4"])
-        .args(["--no-timings", "-f", "json"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = crate::stdout_of(
+        teq()
+            .args(["work", "-m", methods, "-e", "system", "--stiffness"])
+            .arg(&path)
+            .args(["--t-end", "3", "--dt", "0.01:0.2", "--points", "4"])
+            .args(["--no-timings", "-f", "json"]),
     );
-    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let json: serde_json::Value = serde_json::from_slice(&out).unwrap();
     let rows = json["rows"].as_array().unwrap();
     assert_eq!(rows.len(), 5 * 4);
 
