@@ -201,9 +201,8 @@ fn rho_inf_is_zero_on_oscillating_modes() {
             assert_eq!(s["kind"], "unconditional", "{m} on {eq} d = {d}: {s}");
             let r = s["rho_inf"].as_f64().unwrap();
             assert!(r.abs() < 1e-6, "{m} on {eq} d = {d}: rho_inf {r}");
-            if m == "bdf2" {
-                assert_eq!(s["theory_rho_inf"].as_f64(), Some(0.0), "{m}: {s}");
-            }
+            // BDF2's from its two-step closed form, Bathe's |R(inf)| from its tableau.
+            assert_eq!(s["theory_rho_inf"].as_f64(), Some(0.0), "{m}: {s}");
         }
     }
 }
@@ -220,6 +219,28 @@ fn bdf2_keeps_its_spurious_root_one_third_on_a_damper() {
         .unwrap();
     assert!((theory - 1.0 / 3.0).abs() < 1e-15, "bdf2 theory: {theory}");
     assert!(r(1).abs() < 1e-6, "bathe: {}", r(1));
+}
+
+#[test]
+fn a_tableaus_theory_rho_inf_is_its_stability_functions_limit() {
+    // |R(inf)| = |1 - b^T A^-1 e| where A is invertible, written out here: the trapezoidal
+    // rule and implicit midpoint 1, Backward Euler 0, Bathe 0 at every gamma (L-stable).
+    let v = run(&[
+        "limits",
+        "-e",
+        "oscillator",
+        "-m",
+        "trapezoidal,implicit-midpoint,backward-euler,bathe(gamma=0.3),bathe(gamma=0.8)",
+        "-f",
+        "json",
+    ]);
+    for (i, want) in [1.0, 1.0, 0.0, 0.0, 0.0].into_iter().enumerate() {
+        let s = &v["results"][i]["stability"];
+        let theory = s["theory_rho_inf"].as_f64().unwrap();
+        let measured = s["rho_inf"].as_f64().unwrap();
+        assert!((theory - want).abs() < 1e-12, "{s}");
+        assert!((measured - theory).abs() < 1e-6, "{s}");
+    }
 }
 
 #[test]

@@ -192,8 +192,9 @@ pub struct Limit {
     pub rho_inf: Option<f64>,
     /// Which eigenvalues rho_inf is of.
     pub rho_inf_mode: Option<String>,
-    /// rho_inf by the theory (the generalized-alpha family's limit map; labelled theory,
-    /// never used for the measured value); absent for the other methods.
+    /// rho_inf by the theory (the generalized-alpha family's limit map, a two-step method's
+    /// closed form, a Runge-Kutta tableau's `|R(inf)|`; labelled theory, never used for the
+    /// measured value); absent for the other methods.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub theory_rho_inf: Option<f64>,
     /// Monotonicity only: C times Forward Euler's measured monotone step, the step up to which

@@ -51,14 +51,23 @@ impl Analyzer<'_> {
     }
 
     /// rho_inf by the theory where the method has a closed form for it (the generalized-alpha
-    /// family, [`Self::alpha_rho_inf_theory`]; a two-step method, [`theory::multistep_rho_inf`]);
-    /// labelled theory beside the measured value, never used for it.
+    /// family, [`Self::alpha_rho_inf_theory`]; a two-step method, [`theory::multistep_rho_inf`];
+    /// a Runge-Kutta tableau, `|R(inf)|` of its stability function `P/Q` from the tableau's
+    /// algebra, exact where its coefficients are rational: 0 for the Bathe method at every
+    /// gamma, 1 for the trapezoidal rule); labelled theory beside the measured value, never used
+    /// for it.
     pub(super) fn theory_rho_inf(&self) -> Option<f64> {
         self.method
             .alpha()
             .and_then(|p| self.alpha_rho_inf_theory(p))
             .or_else(|| {
                 theory::multistep_rho_inf(self.method, self.modes().iter().map(|m| &m.kind))
+            })
+            .or_else(|| {
+                let t = self.method.tableau()?;
+                crate::methods::algebra::analyze(t)
+                    .rho_inf
+                    .filter(|r| r.is_finite())
             })
     }
 
