@@ -677,7 +677,13 @@ fn full_quartic<T: Real>(a: &[T], e: f64, alpha: f64, neutral: bool) -> ModeMap 
             let gap = (eigenvalues[p] - eigenvalues[q]).norm();
             if gap <= 2.0 * (tol_of(&r[order[p]]) + tol_of(&r[order[q]])) {
                 double = true;
-                defective |= (eigenvalues[p].norm() - 1.0).abs() <= tol.max(1e-12);
+                // As for a 2 x 2 map: where the roots are not placed (tol beyond RESOLVED) a
+                // pair inside the circle is no Jordan block (BDF2 on d = 1e20 at s = 500: its
+                // pair at 2e-23 with a tolerance of 2.6 was "on the unit circle", and the
+                // A-stable method stable only to 450); one outside stays defective.
+                let on_circle = (eigenvalues[p].norm() - 1.0).abs() <= tol.max(1e-12);
+                let outside = eigenvalues[p].norm().max(eigenvalues[q].norm()) > 1.0;
+                defective |= on_circle && (tol <= RESOLVED || outside);
             }
         }
     }

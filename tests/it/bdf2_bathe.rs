@@ -430,3 +430,29 @@ fn limits_shows_the_overshoot_in_its_table_and_csv() {
     assert!((xmax - 0.9999920000319998).abs() < 1e-12, "{xmax}");
     assert!(text.contains("1.000"), "{text}");
 }
+
+#[test]
+fn bdf2_stays_unconditional_on_heavily_damped_modes() {
+    // BDF2 is A-stable: unconditional at every damping, rho_inf 0 (its theory's). Its 4 x 4
+    // map's pair near 0 (the fast mode's roots, 2e-23 on d = 1e20 at s = 500) carries a
+    // tolerance above 1 there, and was read as a Jordan block on the unit circle: "stable to
+    // 449.9" on d = 1e20, 4.5e7 on d = 1e10, 6.6e8 on d = 1e8.
+    for d in ["3", "1e4", "1e8", "1e10", "1e20", "1e40"] {
+        let v = run(&[
+            "limits",
+            "-e",
+            "oscillator",
+            "--d",
+            d,
+            "-m",
+            "bdf2",
+            "-f",
+            "json",
+        ]);
+        let s = &v["results"][0]["stability"];
+        assert_eq!(s["kind"], "unconditional", "d = {d}: {s}");
+        assert_eq!(s["theory_rho_inf"].as_f64(), Some(0.0), "d = {d}: {s}");
+        let r = s["rho_inf"].as_f64().unwrap();
+        assert!(r.abs() < 1e-5, "d = {d}: rho_inf {r}");
+    }
+}

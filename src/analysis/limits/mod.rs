@@ -45,8 +45,10 @@ pub const DAMPING_RESOLUTION_MIN: f64 = 1e-10;
 pub const SLOW_MAX: f64 = 1e3;
 /// The largest `dt |lambda|_max` any scan reaches: a mode damped at `d = 1e100` has its slow
 /// part at `1e-100`, and `SLOW_MAX` of it would be a step of `1e203` times the fast one, beyond
-/// what the probe's entries resolve (the trapezoidal rule read as unstable at `1.6e86`).
-pub const FAST_MAX: f64 = 1e100;
+/// what the probe's entries resolve (the trapezoidal rule read as unstable at `1.6e86`, BDF2
+/// on `d = 1e40` at `1e17`). From `s |lambda|_max ~ 1e30` the cancellation a step may do is at
+/// the double-double unit roundoff (`5e-32`): no verdict there is the method's.
+pub const FAST_MAX: f64 = 1e30;
 /// Grid points per decade of the spectral scan.
 pub const PER_DECADE: usize = 12;
 /// Grid points per decade of the simulated scan (each point is a run; the bisection that
