@@ -471,16 +471,7 @@ fn a_parameter_out_of_range_names_the_method_the_parameter_and_the_range() {
             &["central-difference", "no parameters"],
         ),
     ] {
-        let out = teq()
-            .args(["limits", "-e", "spring", "-m", m])
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{m}: {err}");
-        assert!(!err.contains("panicked"), "{m}: {err}");
-        for h in has {
-            assert!(err.contains(h), "{m}: no '{h}' in {err}");
-        }
+        crate::method_refused(m, has);
     }
 }
 

@@ -356,16 +356,7 @@ fn a_gamma_outside_its_range_is_refused() {
         ("bathe(beta=0.3)", &["bathe", "'beta'"]),
         ("bdf2(gamma=0.5)", &["bdf2", "no parameters"]),
     ] {
-        let out = teq()
-            .args(["limits", "-e", "spring", "-m", m])
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{m}: {err}");
-        assert!(!err.contains("panicked"), "{m}: {err}");
-        for h in has {
-            assert!(err.contains(h), "{m}: no '{h}' in {err}");
-        }
+        crate::method_refused(m, has);
     }
 }
 

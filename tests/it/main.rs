@@ -91,6 +91,22 @@ pub fn stdout_of(cmd: &mut assert_cmd::Command) -> Vec<u8> {
     out.stdout
 }
 
+/// `teq limits -e spring -m M` refuses the method name `m` as a usage error (exit 2, no
+/// panic) with every piece of `has` in its message; the message, for further checks.
+pub fn method_refused(m: &str, has: &[&str]) -> String {
+    let out = teq()
+        .args(["limits", "-e", "spring", "-m", m])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(2), "{m}: {err}");
+    assert!(!err.contains("panicked"), "{m}: {err}");
+    for h in has {
+        assert!(err.contains(h), "{m}: no '{h}' in {err}");
+    }
+    err
+}
+
 /// K of a chain of n unit masses and unit springs fixed at both ends, as an inline matrix.
 pub fn fixed_chain(n: usize) -> String {
     let rows: Vec<String> = (0..n)

@@ -58,19 +58,8 @@ fn a_bad_method_parameter_names_the_method_the_parameter_and_what_is_allowed() {
         ("newmark(beta=0.3,beta=0.4)", &["beta", "twice"]),
         ("newmark(beta)", &["KEY=VALUE"]),
     ] {
-        let out = teq()
-            .args(["limits", "-e", "spring", "-m", m])
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{m}: {err}");
-        assert!(
-            err.contains("--methods") && !err.contains("panicked"),
-            "{m}: {err}"
-        );
-        for h in has {
-            assert!(err.contains(h), "{m}: no '{h}' in {err}");
-        }
+        let err = crate::method_refused(m, has);
+        assert!(err.contains("--methods"), "{m}: {err}");
     }
     // The flags shape a plain newmark only.
     let out = teq()
