@@ -231,9 +231,10 @@ pub fn mode_map_in<T: Real>(method: &Method, mode: &ModeKind, s: f64) -> Result<
                     && s > 1.0
                     && (m == 2 || m == 3)
                     && let ModeKind::Second { d, .. } = unit
-                    && let Some(grown) = scaled_growth(e, &mut st, s, m, cached, unit.neutral(), d)
+                    && let Some(scaled) =
+                        scaled_map(e, &mut st, s, m, cached, unit.neutral(), d, true)
                 {
-                    return Ok(Some(grown));
+                    return Ok(Some(scaled));
                 }
                 Ok(Some(map))
             }
@@ -304,20 +305,30 @@ pub fn fast_rate(unit: &ModeKind) -> f64 {
     }
 }
 
-/// Non-power-of-two factors of the scaled bases of [`scaled_growth`]: each rounds the step
+/// Non-power-of-two factors of the scaled bases of [`scaled_map`]: each rounds the step
 /// differently, so that growth all of them measure alike is the map's, not rounding's.
 const SCALINGS: [f64; 3] = [1.0, 1.37, 0.61];
 
-/// Growth the map has beyond doubt at a scaled step `s > 1` where the unit-basis probe cannot
-/// resolve it (a solving step loses `u s^2` of its entries, Newmark's predictor `x0 + h v0 +
-/// h^2 a0` in its columns for v0 and a0; at s = 1e28 the conditionally stable Newmark(0.1,
-/// 0.6), radius 9, read as stable). The map is probed again in the bases `x0 = 1, v0 =
-/// 1/tau, a0 = 1/tau^2`, `tau = c s` for each factor c of [`SCALINGS`], where every term of
-/// the predictor is O(1): `D^-1 M D` has the map's eigenvalues. Growth is taken only when each
-/// basis measures it beyond its own (relative) rounding and all agree to 1e-9: a step whose
-/// rounding is not removed by the basis gives different digits in each. None otherwise (the
-/// unit-basis verdict stands).
-fn scaled_growth<E: Equation, T: Real, S: Stepper<E, T>>(
+/// The map in a basis where its entries are O(1), at a scaled step `s > 1` where the
+/// unit-basis probe cannot resolve it (a solving step loses `u s^2` of its entries, Newmark's
+/// predictor `x0 + h v0 + h^2 a0` in its columns for v0 and a0; at s = 1e28 the conditionally
+/// stable Newmark(0.1, 0.6), radius 9, read as stable). The map is probed again in the bases
+/// `x0 = 1, v0 = 1/tau, a0 = 1/tau^2`, `tau = c s` for each factor c of [`SCALINGS`], where
+/// every term of the predictor is O(1): `D^-1 M D` has the map's eigenvalues. Each basis
+/// rounds the step differently, so the bases check one another's rounding bound:
+///
+/// - growth is taken when each basis measures it beyond its own (relative) rounding and all
+///   agree to 1e-9;
+/// - with `resolve`, a map each basis places (`tol` within [`RESOLVED`], no double root) is
+///   taken, stable or not, when their excesses agree within the sum of their bounds:
+///   the largest excess is the one returned. The unit basis of Newmark(0.1, 0.6) on a mode
+///   damped at d = 1e5, at its limit s = 5e4, has entries from 3e-10 to 8e8, and its
+///   eigenvalues 0.615 and -1 + 4e-7 merged within that basis's bound into a "double root"
+///   -0.19 (the limit read 2.6e-6 high, and from d ~ 1e7 on it was unresolved altogether).
+///
+/// None otherwise (the unit-basis verdict stands).
+#[allow(clippy::too_many_arguments)]
+fn scaled_map<E: Equation, T: Real, S: Stepper<E, T>>(
     eq: &E,
     stepper: &mut S,
     s: f64,
@@ -325,8 +336,10 @@ fn scaled_growth<E: Equation, T: Real, S: Stepper<E, T>>(
     cached: usize,
     neutral: bool,
     damping: f64,
+    resolve: bool,
 ) -> Option<ModeMap> {
     let mut maps = Vec::with_capacity(SCALINGS.len());
+    let mut probes: Vec<(Vec<T>, Vec<T>)> = Vec::with_capacity(SCALINGS.len());
     for c in SCALINGS {
         let tau = c * s;
         let scale: Vec<T> = [1.0, 1.0 / tau, 1.0 / (tau * tau)][..m]
@@ -343,27 +356,87 @@ fn scaled_growth<E: Equation, T: Real, S: Stepper<E, T>>(
         // solving step's bound `C u (1 + r)^2 max|M|` at `r = sqrt(s |d|)`, which is at least
         // that.
         let map = analyze(&a, m, cached, (s * damping.abs()).sqrt(), neutral, false);
-        let decisive = map.radius.is_finite()
-            && map.excess.is_finite()
-            && map.excess > GROWTH_BEYOND_DOUBT
-            && map.excess > 1e3 * map.tol;
-        if !decisive {
+        if !(map.radius.is_finite() && map.excess.is_finite()) {
             return None;
         }
         maps.push(map);
+        probes.push((a, scale));
     }
+    let decisive = maps
+        .iter()
+        .all(|m| m.excess > GROWTH_BEYOND_DOUBT && m.excess > 1e3 * m.tol);
     let (lo, hi) = maps.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), m| {
         (lo.min(m.radius), hi.max(m.radius))
     });
-    (hi <= lo * (1.0 + 1e-9)).then(|| maps.swap_remove(0))
+    if decisive && hi <= lo * (1.0 + 1e-9) {
+        return Some(maps.swap_remove(0));
+    }
+    if !resolve {
+        return None;
+    }
+    // A double root is left to the unit basis: a pair on the unit circle whose split is at
+    // the rounding (the trapezoidal rule's `e^{+-i(pi - 2/s)}` at s = 1e14) cannot be told
+    // from a Jordan block in either basis, and the unit basis's verdict knows that.
+    let placed = |maps: &[ModeMap]| {
+        maps.iter()
+            .all(|m| m.tol <= RESOLVED && !m.unresolved && !m.double)
+    };
+    let agree = |maps: &[ModeMap]| {
+        maps.iter().all(|a| {
+            maps.iter()
+                .all(|b| (a.excess - b.excess).abs() <= a.tol + b.tol)
+        })
+    };
+    let top = |mut maps: Vec<ModeMap>| {
+        let i = (0..maps.len())
+            .max_by(|&i, &j| maps[i].excess.total_cmp(&maps[j].excess))
+            .unwrap_or(0);
+        maps.swap_remove(i)
+    };
+    // The a-priori bound assumes that terms of size `s d` cancel, which the step need not do
+    // (Newmark's `a1 = -(d (v0 + h (1 - gamma) a0) + x0 + ...) / (1 + h d gamma + ...)` has
+    // only O(1) terms in this basis). The bases measure it: each map taken back to the
+    // first basis (`B_1 = R B_c R^-1`, `R = diag(scale_c / scale_1)`, exact up to `u`) differs
+    // from the first only by rounding, and the largest difference, times POSTERIOR_SAFETY, is
+    // the bound taken, never below the basis's bound without damping (`C u max|M|`) nor
+    // above the a-priori one. Newmark(0.1, 0.6) on d = 1e11 at its limit s = 5e10: a-priori
+    // bound 1e-6 (the limit read 7.7e-5 high), measured 1e-26.
+    let (base, base_scale) = &probes[0];
+    let back: Vec<Vec<T>> = probes
+        .iter()
+        .map(|(a, scale)| {
+            let ratio: Vec<T> = scale.iter().zip(base_scale).map(|(c, b)| *c / *b).collect();
+            (0..m * m)
+                .map(|k| a[k] * ratio[k / m] / ratio[k % m])
+                .collect()
+        })
+        .collect();
+    let spread = back
+        .iter()
+        .flat_map(|b| b.iter().zip(base).map(|(x, y)| (*x - *y).abs().to_f64()))
+        .fold(0.0f64, f64::max);
+    let alpha = base.iter().fold(1.0f64, |mx, v| mx.max(v.to_f64().abs()));
+    let floor = entry_rounding(T::EPS, 0.0, alpha, false);
+    let prior = entry_rounding(T::EPS, (s * damping.abs()).sqrt(), alpha, false);
+    let e = (POSTERIOR_SAFETY * spread).max(floor);
+    if spread.is_finite() && e < prior {
+        let measured: Vec<ModeMap> = back
+            .iter()
+            .map(|b| analyze_bounded(b, m, cached, e, neutral))
+            .collect();
+        if placed(&measured) && agree(&measured) {
+            return Some(top(measured));
+        }
+    }
+    (placed(&maps) && agree(&maps)).then(|| top(maps))
 }
 
-/// The least growth per step [`scaled_growth`] takes as the map's.
+/// The least growth per step [`scaled_map`] takes as the map's.
 const GROWTH_BEYOND_DOUBT: f64 = 1e-6;
 
 /// [`mode_map`] probed in the basis `x0 = 1, v0 = 1/s, a0 = 1/s^2` of the mode at unit rate,
 /// where every term of a solving step is O(1) and the rounding bound is that of the basis
-/// (as in [`scaled_growth`]): the map `D^-1 M D` has the map's eigenvalues, placed where the
+/// (as in [`scaled_map`]): the map `D^-1 M D` has the map's eigenvalues, placed where the
 /// unit basis's bound (growing as `s^4`) would merge two distinct ones into a double root at
 /// their mean. For rho_inf of the full cubic maps at scaled steps up to 1e14.
 pub fn mode_map_scaled(method: &Method, mode: &ModeKind, s: f64) -> Result<Option<ModeMap>> {

@@ -578,18 +578,14 @@ fn heavily_damped_modes_are_scanned_to_their_slow_root() {
     // The slow root of mu^2 + d mu + 1 is -1/d; formed as -d/2 + sqrt(d^2/4 - 1) it was 0 from
     // d ~ 1e9, the scan of that mode ended at 1e-4, and Newmark(0.1, 0.5), stable to 2.582 at
     // every d, was called unconditionally stable at d = 1e10.
-    // With gamma > 1/2 the limit itself grows as d (5e4 at d = 1e5), where the growth near it
-    // is below the probe's rounding over a stretch (docs/limits.md): those are held to d = 1e3.
-    let gamma_half = [0.5, 3.0, 1e2, 1e4, 1e7, 1e9, 1e10, 1e11, 1e14];
-    let gamma_above = [0.5, 3.0, 1e2, 1e3];
-    for (beta, gamma) in [(0.1, 0.5), (0.0, 0.5), (0.1, 0.6), (0.05, 0.55)] {
+    // With gamma > 1/2 the limit itself grows as d (5e4 at d = 1e5). The unit basis's entries
+    // there span 3e-10 to 8e8, its two eigenvalues 0.615 and -1 merged into a "double root"
+    // -0.19 within its bound, and the limit read 2.6e-6 high at d = 1e5, 7.7e-5 at 1e11 and
+    // unconditional from 1e12: the scaled bases now place it.
+    let ds = [0.5, 3.0, 1e2, 1e3, 1e5, 1e7, 1e9, 1e10, 1e11, 1e12, 1e14];
+    for (beta, gamma) in [(0.1, 0.5), (0.0, 0.5), (0.1, 0.6), (0.05, 0.55), (0.2, 0.7)] {
         let name = format!("newmark(beta={beta},gamma={gamma})");
-        let ds: &[f64] = if gamma == 0.5 {
-            &gamma_half
-        } else {
-            &gamma_above
-        };
-        for &d in ds {
+        for d in ds {
             let p = Params {
                 k: Some(1.0),
                 d: Some(d),
@@ -602,7 +598,7 @@ fn heavily_damped_modes_are_scanned_to_their_slow_root() {
             assert_eq!(l.kind, LimitKind::Conditional, "{what}");
             let got = l.scaled.unwrap();
             assert!(
-                (got / want - 1.0).abs() < 1e-6,
+                (got / want - 1.0).abs() < 1e-8,
                 "{what}: {got} against {want}"
             );
             let theory = l.theory_scaled.unwrap();

@@ -363,7 +363,21 @@ fn damping_figures_match_closed_forms() {
         .unwrap()
         .unwrap();
     assert!(d.damping_ratio.unwrap().abs() < 1e-12);
-    close(d.limit_scaled, 2.0, 1e-5, "SE amplitude limit");
+    close(d.limit_scaled, 2.0, 1e-9, "SE amplitude limit");
+    // Backward Euler's amplitude per period on the spring is (1 + s^2)^(-pi/s): its limit at
+    // tolerance 0.01 is the root of (pi/s) ln(1 + s^2) = -ln 0.99, bisected here (it was
+    // bisected to 1e-6 in teq, 4e-7 low).
+    let f = |s: f64| std::f64::consts::PI / s * (s * s).ln_1p() + 0.99f64.ln();
+    let (mut lo, mut hi) = (1e-6, 1.0);
+    while hi - lo > 1e-14 * hi {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) <= 0.0 { lo = mid } else { hi = mid }
+    }
+    let d = Analyzer::new(&method("backward-euler"), &spring)
+        .damping(s, 0.01)
+        .unwrap()
+        .unwrap();
+    close(d.limit_scaled, lo, 1e-9, "BE amplitude limit");
 }
 
 #[test]

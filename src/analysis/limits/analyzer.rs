@@ -4,7 +4,7 @@
 use super::{
     Boundary, Governed, Limit, MONO_STEPS, PER_DECADE, Property, SCAN_MAX, SCAN_MIN,
     SIM_DECADES_MAX, SIM_PER_DECADE, SIM_STEPS, SIM_STEPS_NONLINEAR, SIMULATED_DOF_MAX,
-    SIMULATED_TOL, SPECTRAL_TOL, boundary, resolutions, scan_range,
+    SIMULATED_TOL, SPECTRAL_TOL, THEORY_TOL, boundary, resolutions, scan_range,
 };
 use crate::analysis::fullmap::{self as full, FULL_MAP_MAX};
 use crate::analysis::run::{RunPlan, run};
@@ -273,7 +273,7 @@ impl<'a> Analyzer<'a> {
             },
             scan_range(&mode),
             PER_DECADE,
-            SPECTRAL_TOL,
+            THEORY_TOL,
         )?;
         Ok(Some(b))
     }

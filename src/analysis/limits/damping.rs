@@ -1,7 +1,7 @@
 //! Numerical damping of a method on an equation's oscillating mode: spectral radius, damping
 //! ratio, period error and the damping limit, from the mode's one-step map.
 
-use super::{Analyzer, Damping, PER_DECADE, SCAN_MAX, SIMULATED_TOL, boundary};
+use super::{Analyzer, Damping, PER_DECADE, SCAN_MAX, SPECTRAL_TOL, boundary};
 use crate::equations::Mode;
 use crate::error::Result;
 
@@ -90,7 +90,8 @@ impl Analyzer<'_> {
             },
             (1e-6, SCAN_MAX),
             PER_DECADE,
-            SIMULATED_TOL,
+            // A property of the map, bisected as finely as the spectral limits.
+            SPECTRAL_TOL,
         )?;
         Ok(Some(Damping {
             mode: self.modes()[i].label.clone(),

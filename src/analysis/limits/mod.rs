@@ -56,6 +56,10 @@ pub const PER_DECADE: usize = 12;
 pub const SIM_PER_DECADE: usize = 3;
 /// Relative precision of the spectral bisection.
 pub const SPECTRAL_TOL: f64 = 1e-10;
+/// Relative precision of the bisection of a closed-form map (the theory column): a few
+/// units of `f64` above its resolution, so that the column is the closed form's value to
+/// about 13 digits, not to the measured scan's 10.
+pub const THEORY_TOL: f64 = 1e-13;
 /// Relative precision of the simulated bisection.
 pub const SIMULATED_TOL: f64 = 1e-6;
 /// Steps of a simulated stability run.
