@@ -22,6 +22,7 @@ mod floors;
 mod fuzz;
 mod governing;
 mod hard;
+mod held_out_alpha;
 mod huge_steps;
 mod interrupt;
 mod limits;
