@@ -15,21 +15,21 @@ pub enum Error {
     },
 
     /// A method name that the catalogue does not know.
-    #[error("unknown method '{name}'{}; run 'teq methods' for the list", suggestion.as_ref().map(|s| format!(" (did you mean '{s}'?)")).unwrap_or_default())]
+    #[error("unknown method '{}'{}; run 'teq methods' for the list", crate::text::value(name), suggestion.as_ref().map(|s| format!(" (did you mean '{s}'?)")).unwrap_or_default())]
     UnknownMethod {
         name: String,
         suggestion: Option<String>,
     },
 
     /// An equation name that the catalogue does not know.
-    #[error("unknown equation '{name}'{}; run 'teq equations' for the list", suggestion.as_ref().map(|s| format!(" (did you mean '{s}'?)")).unwrap_or_default())]
+    #[error("unknown equation '{}'{}; run 'teq equations' for the list", crate::text::value(name), suggestion.as_ref().map(|s| format!(" (did you mean '{s}'?)")).unwrap_or_default())]
     UnknownEquation {
         name: String,
         suggestion: Option<String>,
     },
 
     /// A Butcher tableau file that cannot be read or is malformed.
-    #[error("tableau file '{}': {field}: {message}", path.display())]
+    #[error("tableau file '{}': {field}: {message}", crate::text::shown_path(path))]
     Tableau {
         path: PathBuf,
         field: String,
@@ -108,7 +108,7 @@ impl Error {
     pub fn invalid_path(arg: &str, path: &std::path::Path, allowed: impl Into<String>) -> Self {
         Error::InvalidArgument {
             arg: arg.to_string(),
-            value: crate::text::path(&path.display().to_string()),
+            value: crate::text::shown_path(path),
             allowed: allowed.into(),
         }
     }

@@ -48,7 +48,8 @@ fn main() -> ExitCode {
         }
         Err(e) => {
             let e = teq::cli::Given::from_env().restate(e);
-            eprintln!("{} {e:#}", teq::cli::ui::error_prefix());
+            let text = teq::text::message(&format!("{e:#}"));
+            eprintln!("{} {text}", teq::cli::ui::error_prefix());
             ExitCode::from(2)
         }
     }

@@ -34,7 +34,12 @@ pub fn value(s: &str) -> String {
 
 /// The most characters of a path a message quotes: whole up to this (a path is what the user
 /// must find again, and the file name is at its end), else its start, `...` and its end.
-pub const PATH_MAX: usize = 1024;
+pub const PATH_MAX: usize = 400;
+
+/// [`path`] of a file name, read with U+FFFD for bytes that are not UTF-8.
+pub fn shown_path(p: &std::path::Path) -> String {
+    path(&p.to_string_lossy())
+}
 
 /// A path as a message quotes it: whole when at most [`PATH_MAX`] characters, else its first
 /// characters, `...`, and its last 200 (which hold the file name).
@@ -47,6 +52,62 @@ pub fn path(s: &str) -> String {
     let head: String = s.chars().take(PATH_MAX - tail - 3).collect();
     let end: String = s.chars().skip(n - tail).collect();
     format!("{head}...{end}")
+}
+
+/// The longest line of a printed message, in characters ([`message`]).
+pub const LINE_MAX: usize = 400;
+
+/// The most lines of a printed message ([`message`]).
+pub const LINES_MAX: usize = 12;
+
+/// A message as teq prints it (every error, clap's included, and every warning): each line
+/// over [`LINE_MAX`] characters has its quoted values (`'...'`) shortened as [`value`] quotes
+/// them and is then cut to [`LINE_MAX`]; after [`LINES_MAX`] lines, the count of the rest. The
+/// last safeguard of "a message stays a few lines": a value quoted whole by any message (a
+/// 1e5-character method name, clap's own 'invalid value') is cut here.
+pub fn message(m: &str) -> String {
+    let all: Vec<&str> = m.lines().collect();
+    let mut out: Vec<String> = Vec::new();
+    for (k, line) in all.iter().enumerate() {
+        if k == LINES_MAX {
+            out.push(format!("... ({} more lines)", all.len() - k));
+            break;
+        }
+        let line = if line.chars().nth(LINE_MAX).is_some() {
+            clip(&clip_quotes(line), LINE_MAX)
+        } else {
+            line.to_string()
+        };
+        out.push(line);
+    }
+    let mut s = out.join("\n");
+    if m.ends_with('\n') {
+        s.push('\n');
+    }
+    s
+}
+
+/// `line` with each span between single quotes quoted by [`value`].
+fn clip_quotes(line: &str) -> String {
+    let mut out = String::new();
+    let mut rest = line;
+    while let Some(a) = rest.find('\'') {
+        out.push_str(&rest[..=a]);
+        let after = &rest[a + 1..];
+        match after.find('\'') {
+            Some(b) => {
+                out.push_str(&value(&after[..b]));
+                out.push('\'');
+                rest = &after[b + 1..];
+            }
+            None => {
+                out.push_str(&value(after));
+                rest = "";
+            }
+        }
+    }
+    out.push_str(rest);
+    out
 }
 
 /// A message restated inside another: its first [`MESSAGE_LINES`] non-blank lines (each
@@ -88,12 +149,27 @@ mod tests {
 
     #[test]
     fn paths_keep_their_file_name() {
-        let deep = format!("/{}/case.toml", "d/".repeat(300));
+        let deep = format!("/{}/case.toml", "d/".repeat(150));
         assert_eq!(path(&deep), deep);
         let deeper = format!("/{}/case.toml", "d/".repeat(3000));
         let quoted = path(&deeper);
         assert!(quoted.ends_with("/case.toml") && quoted.contains("..."));
         assert!(quoted.chars().count() <= PATH_MAX);
+    }
+
+    #[test]
+    fn printed_messages_stay_short() {
+        let long = format!(
+            "error: unknown method '{}' for -m; run 'teq methods'",
+            "x".repeat(100_000)
+        );
+        let m = message(&long);
+        assert!(m.len() < 200, "{m}");
+        assert!(m.ends_with("for -m; run 'teq methods'"), "{m}");
+        assert_eq!(message("short 'a' line\n"), "short 'a' line\n");
+        let many = "line\n".repeat(100);
+        assert_eq!(message(&many).lines().count(), LINES_MAX + 1);
+        assert!(message(&"y".repeat(10_000)).chars().count() <= LINE_MAX);
     }
 
     #[test]

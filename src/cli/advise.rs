@@ -110,7 +110,7 @@ fn load_scene(path: &Path) -> crate::Result<SceneFile> {
     let text = file::read_text(path, file::MAX_DOCUMENT_BYTES).map_err(|e| err(e.to_string()))?;
     let scene = toml::from_str(&text).map_err(|e| err(file::toml_error(&text, &e)))?;
     Ok(SceneFile {
-        label: path.display().to_string(),
+        label: crate::text::shown_path(path),
         text,
         scene,
     })

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context;
-use clap::{Args, Parser};
+use clap::Args;
 
 use super::{Cli, Command, OutputArgs};
 use crate::Error;
@@ -129,8 +129,12 @@ pub fn run(a: CheckArgs) -> anyhow::Result<ExitCode> {
             report.outcomes.len(),
             if report.outcomes.len() == 1 { "" } else { "s" }
         );
-        for c in &changed {
-            eprintln!("  {c}");
+        const SHOWN: usize = 10;
+        for c in changed.iter().take(SHOWN) {
+            eprintln!("  {}", crate::text::message(c));
+        }
+        if changed.len() > SHOWN {
+            eprintln!("  ... and {} more", changed.len() - SHOWN);
         }
     }
     a.output.write(&report)?;
@@ -207,7 +211,7 @@ fn cases(a: &CheckArgs) -> anyhow::Result<CheckReport> {
                 anyhow::bail!("--update rewrites case files; standard input has none to rewrite");
             }
             let text = crate::input::file::read_text(f, crate::input::file::MAX_DOCUMENT_BYTES)
-                .with_context(|| format!("could not read '{}'", f.display()))?;
+                .with_context(|| format!("could not read '{}'", crate::text::shown_path(f)))?;
             let new = update(&text, &measured)?;
             crate::report::write_output(Some(f), new.as_bytes())?;
         }
@@ -216,24 +220,23 @@ fn cases(a: &CheckArgs) -> anyhow::Result<CheckReport> {
 }
 
 fn baseline(path: &Path, a: &CheckArgs) -> anyhow::Result<CheckReport> {
-    let label = path.display().to_string();
+    let label = crate::text::shown_path(path);
     let (saved, command) = read_baseline(path)?;
-    let cli = Cli::try_parse_from(std::iter::once("teq".to_string()).chain(command.clone()))
-        .map_err(|e| {
-            // clap's message, without its prefix and cut to its first lines (a command with
-            // no subcommand would otherwise print teq's whole help).
-            let text = e.to_string();
-            let text = text.trim_start().strip_prefix("error:").unwrap_or(&text);
-            Error::invalid_path(
-                "--baseline",
-                path,
-                format!(
-                    "its command 'teq {}' does not parse: {}",
-                    crate::text::value(&command.join(" ")),
-                    crate::text::lines(text.trim())
-                ),
-            )
-        })?;
+    let cli = Cli::try_parse_words(&command).map_err(|e| {
+        // clap's message, without its prefix and cut to its first lines (a command with
+        // no subcommand would otherwise print teq's whole help).
+        let text = e.to_string();
+        let text = text.trim_start().strip_prefix("error:").unwrap_or(&text);
+        Error::invalid_path(
+            "--baseline",
+            path,
+            format!(
+                "its command 'teq {}' does not parse: {}",
+                crate::text::value(&command.join(" ")),
+                crate::text::lines(text.trim())
+            ),
+        )
+    })?;
     let figures = figure_names(&saved);
     if let Some(t) = a.tol.iter().find(|(k, _)| !figures.contains(k)) {
         return Err(Error::invalid(

@@ -76,15 +76,37 @@ impl Cli {
         negative_numbers(<Cli as clap::CommandFactory>::command())
     }
 
+    /// Parse `teq` and the words after it as the process's arguments are parsed (a baseline's
+    /// recorded command): negative numbers are values everywhere ([`negative_values`]).
+    pub fn try_parse_words(words: &[String]) -> Result<Cli, clap::Error> {
+        use clap::FromArgMatches;
+        let args = std::iter::once("teq".to_string())
+            .chain(words.iter().cloned())
+            .map(std::ffi::OsString::from);
+        let matches = Cli::command_line().try_get_matches_from(negative_values(args))?;
+        Cli::from_arg_matches(&matches)
+    }
+
     /// Parse the process's arguments (exits with clap's message and code 2 on a usage error).
     pub fn parse_args() -> Cli {
         use clap::FromArgMatches;
         let matches = Cli::command_line()
-            .try_get_matches()
+            .try_get_matches_from(negative_values(std::env::args_os()))
             .unwrap_or_else(|e| match e.kind() {
                 clap::error::ErrorKind::InvalidUtf8 => {
                     eprintln!("{} {}", ui::error_prefix(), not_utf8_message());
                     std::process::exit(2)
+                }
+                // clap's message quotes a value whole (`--points` followed by 100 000
+                // characters): printed through the same shortening as teq's own.
+                _ if e.use_stderr() => {
+                    let text = if clap_color() {
+                        e.render().ansi().to_string()
+                    } else {
+                        e.render().to_string()
+                    };
+                    eprint!("{}", crate::text::message(&text));
+                    std::process::exit(e.exit_code())
                 }
                 _ => e.exit(),
             });
@@ -104,6 +126,69 @@ impl Cli {
         let _ = EXPLICIT.set(explicit);
         Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
     }
+}
+
+/// Whether clap's own message would be coloured: on a terminal, unless `NO_COLOR` is set or
+/// `--color never` was asked for (the command line did not parse, so as typed).
+fn clap_color() -> bool {
+    use std::io::IsTerminal;
+    let args: Vec<String> = process_args();
+    let never = args
+        .windows(2)
+        .any(|w| w[0] == "--color" && w[1] == "never")
+        || args.iter().any(|a| a == "--color=never");
+    let always = args
+        .windows(2)
+        .any(|w| w[0] == "--color" && w[1] == "always")
+        || args.iter().any(|a| a == "--color=always");
+    always
+        || (!never
+            && std::io::stderr().is_terminal()
+            && std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty()))
+}
+
+/// Whether `s` reads as a negative number that clap's own test misses: `-inf`, `-nan`, an
+/// exponent with a sign (`-1e-320`, `-2E+3`), a leading point (`-.5`). clap takes such a word
+/// for a flag (`unexpected argument '-i' found`, naming neither the flag it was given to nor
+/// what is allowed); joined to its flag, it reaches teq's own check of the value.
+fn negative_number(s: &str) -> bool {
+    let Some(rest) = s.strip_prefix('-') else {
+        return false;
+    };
+    let lower = rest.to_ascii_lowercase();
+    rest.starts_with(|c: char| c.is_ascii_digit() || c == '.')
+        || lower.starts_with("inf")
+        || lower.starts_with("nan")
+}
+
+/// The command line with each negative number that follows a flag joined to it
+/// (`--t-end -inf` -> `--t-end=-inf`, `-m -1e-5` -> `-m-1e-5`), so that every value-taking flag
+/// accepts every negative number as its value, as `allow_negative_numbers` does for the plain
+/// ones (`-1`, `-0.5`, `-1e5`). Nothing after `--` is touched; a joined value is judged by the
+/// flag's own parser (a switch such as `--no-timings` then says it takes no value).
+pub fn negative_values<I: IntoIterator<Item = std::ffi::OsString>>(
+    args: I,
+) -> Vec<std::ffi::OsString> {
+    let mut out: Vec<std::ffi::OsString> = Vec::new();
+    let mut done = false;
+    for a in args {
+        let text = a.to_str().map(str::to_string);
+        let flag = out.last().and_then(|p| p.to_str()).and_then(|p| {
+            let long = p.starts_with("--") && p.len() > 2 && !p.contains('=');
+            let short = p.len() == 2 && p.starts_with('-') && p != "--" && !negative_number(p);
+            (long || short).then(|| p.to_string())
+        });
+        if let (Some(v), Some(f), false) = (&text, flag, done)
+            && negative_number(v)
+        {
+            let sep = if f.starts_with("--") { "=" } else { "" };
+            *out.last_mut().expect("a flag before") = format!("{f}{sep}{v}").into();
+            continue;
+        }
+        done |= text.as_deref() == Some("--");
+        out.push(a);
+    }
+    out
 }
 
 /// clap's "invalid UTF-8" for a text argument (an inline matrix or a path read as text, such as
@@ -315,14 +400,29 @@ impl MethodArgs {
                 .filter(|m| eq.is_none_or(|e| m.applies_to(e).is_ok()))
                 .collect(),
         };
-        for m in &methods {
-            for w in &m.warnings {
-                eprintln!("{} {w}", ui::warning_prefix());
+        // Each warning once (`-m t.toml,t.toml`), shortened as errors are, and at most a few.
+        let mut seen: Vec<&String> = Vec::new();
+        for w in methods.iter().flat_map(|m| &m.warnings) {
+            if !seen.contains(&w) {
+                seen.push(w);
             }
+        }
+        for w in seen.iter().take(WARNINGS_MAX) {
+            eprintln!("{} {}", ui::warning_prefix(), crate::text::message(w));
+        }
+        if seen.len() > WARNINGS_MAX {
+            eprintln!(
+                "{} ... and {} more warnings",
+                ui::warning_prefix(),
+                seen.len() - WARNINGS_MAX
+            );
         }
         Ok(methods)
     }
 }
+
+/// The most warnings about the methods a command prints.
+const WARNINGS_MAX: usize = 5;
 
 /// `-e` and the equation's parameters (each only where the equation takes it). The flags are
 /// those of the registry of equations ([`crate::equations::EQUATIONS`]), in its order, with its

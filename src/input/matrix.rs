@@ -108,7 +108,7 @@ impl fmt::Display for InputError {
         }
         let mut sep = ": ";
         if let Some(p) = &self.file {
-            write!(f, "{sep}file '{}'", p.display())?;
+            write!(f, "{sep}file '{}'", crate::text::shown_path(p))?;
             sep = ", ";
         }
         if let Some(l) = self.line {

@@ -106,8 +106,9 @@ fn resolve_links(path: &Path) -> anyhow::Result<PathBuf> {
     for _ in 0..40 {
         match std::fs::symlink_metadata(&p) {
             Ok(m) if m.file_type().is_symlink() => {
-                let next = std::fs::read_link(&p)
-                    .with_context(|| format!("could not read the link '{}'", p.display()))?;
+                let next = std::fs::read_link(&p).with_context(|| {
+                    format!("could not read the link '{}'", crate::text::shown_path(&p))
+                })?;
                 p = match p.parent() {
                     Some(dir) if next.is_relative() => dir.join(next),
                     _ => next,
@@ -118,7 +119,7 @@ fn resolve_links(path: &Path) -> anyhow::Result<PathBuf> {
     }
     anyhow::bail!(
         "output file '{}': too many levels of symbolic links",
-        path.display()
+        crate::text::shown_path(path)
     )
 }
 
@@ -143,7 +144,7 @@ impl Sink {
             Some(p) if p.as_os_str() == "-" => return Sink::stdout(),
             Some(p) => p,
         };
-        let name = format!("output file '{}'", path.display());
+        let name = format!("output file '{}'", crate::text::shown_path(path));
         if path.as_os_str().is_empty() {
             anyhow::bail!("invalid value '' for -o: a file name, or '-' for standard output");
         }
@@ -171,7 +172,7 @@ impl Sink {
         if !dir.is_dir() {
             anyhow::bail!(
                 "could not create {name}: the folder '{}' does not exist",
-                dir.display()
+                crate::text::shown_path(&dir)
             );
         }
         let file_name = target

@@ -124,6 +124,14 @@ fn run(c: &Case) {
     if stderr.contains("panicked") {
         problems.push("it panicked".to_string());
     }
+    // Every message stays a few lines, whatever value it quotes (teq's LINES_MAX, LINE_MAX).
+    if stderr.len() > 2000 || stderr.lines().count() > 13 {
+        problems.push(format!(
+            "standard error is {} bytes in {} lines (at most 2000 in 13)",
+            stderr.len(),
+            stderr.lines().count()
+        ));
+    }
     let has_all = |frags: &[&str]| -> Vec<String> {
         frags
             .iter()
@@ -880,6 +888,30 @@ cases! {
     plot_amplification_dt_extreme: ["plot", "amplification", "-m", "fe", "-o", "@/a.svg", "--dt", "1e-300:1e300"] => RUN_OR_BUDGET, [];
     plot_amplification_log_grid_overflow: ["plot", "amplification", "-m", "fe", "-o", "@/g.svg", "--dt", "1e-308:3", "--points", "3"] => USAGE, ["--dt", "'1e-308:3'", "spans 308"];
     plot_region_k_unused: ["plot", "region", "-o", "@/r.svg", "--k", "4"] => USAGE, ["--k", "'4'"];
+
+    // ------------------------- negative numbers clap's own test misses: -inf, -1e-5, -.5 ---
+    sweep_t_end_negative_inf: ["sweep", "--t-end", "-inf"] => USAGE, ["--t-end", "'-inf'"] not [UNEXPECTED];
+    sweep_t_end_negative_subnormal: ["sweep", "--t-end", "-1e-320"] => USAGE, ["--t-end", "'-1e-320'"] not [UNEXPECTED];
+    sweep_periods_negative_nan: ["sweep", "--periods", "-nan"] => USAGE, ["--periods", "'-nan'"] not [UNEXPECTED];
+    sweep_points_negative_exponent: ["sweep", "--points", "-1e5"] => USAGE, ["--points", "'-1e5'"] not [UNEXPECTED];
+    sweep_max_steps_negative_infinity: ["sweep", "--max-steps", "-Infinity"] => USAGE, ["--max-steps", "'-Infinity'"] not [UNEXPECTED];
+    limits_dt_negative_point: ["limits", "--dt", "-.5"] => USAGE, ["--dt", "'-.5'"] not [UNEXPECTED];
+    limits_damping_tol_signed_exponent: ["limits", "--damping-tol", "-1e-3"] => USAGE, ["--damping-tol", "'-1e-3'"] not [UNEXPECTED];
+    advise_fps_negative_inf: ["advise", "--no-timings", "--fps", "-inf"] => USAGE, ["--fps", "'-inf'"] not [UNEXPECTED];
+    advise_loss_negative_exponent: ["advise", "--no-timings", "--amplitude-loss=-1e-3"] => USAGE, ["--amplitude-loss", "'-1e-3'"] not [UNEXPECTED];
+    work_target_negative_exponent: ["work", "--no-timings", "--target", "-1e-5"] => USAGE, ["--target", "'-1e-5'"] not [UNEXPECTED];
+    switch_given_a_negative_value: ["sweep", "--no-timings", "-inf"] => USAGE, ["--no-timings", "'-inf'"];
+    negative_after_double_dash_is_positional: ["sweep", "--", "-inf"] => USAGE, ["'-inf'"];
+
+    // ----------------------------------- every message a few lines, whatever was quoted ---
+    clap_value_100k_characters: ["sh", r#"exec "$0" sweep --points "$(head -c 100000 /dev/zero | tr '\0' x)""#] => USAGE, ["--points", "xxx..."];
+    clap_flag_100k_characters: ["sh", r#"exec "$0" sweep "--$(head -c 100000 /dev/zero | tr '\0' x)""#] => USAGE, ["unexpected argument", "xxx..."];
+    unknown_method_100k_characters: ["sh", r#"exec "$0" sweep -m "$(head -c 100000 /dev/zero | tr '\0' x)""#] => USAGE, ["-m", "unknown method", "xxx..."];
+    unknown_equation_100k_characters: ["sh", r#"exec "$0" sweep -e "$(head -c 100000 /dev/zero | tr '\0' x)""#] => USAGE, ["-e", "unknown equation", "xxx..."];
+    matrix_file_name_5000_characters: ["sh", r#"exec "$0" sweep -e system --stiffness "$(head -c 5000 /dev/zero | tr '\0' x)""#] => USAGE, ["--stiffness", "xxx...", "no extension"];
+    vector_without_brackets_long: ["sh", r#"exec "$0" sweep -e system --stiffness '[[1]]' --x0 "$(yes 1, | head -n 20000 | tr -d '\n')1""#] => USAGE, ["--x0", "1,1,1..."];
+    baseline_method_1e6_characters: ["check", "--baseline", "@/bl_longmethod.json"] => USAGE, ["--baseline", "bl_longmethod.json", "unknown method", "xxx..."];
+    tableau_warning_listing_600_rows: ["sweep", "-e", "damping", "--points", "2", "-m", "tableau:@/t_wrongc600.toml,tableau:@/t_wrongc600.toml"] => OK, ["c differs from the row sums"];
 }
 
 /// The issue asks for at least 150 bad inputs, every command among them.
@@ -1060,6 +1092,16 @@ fn write_fixtures(d: &Path) {
         ("t_array.json", "[1,2,3]\n".into()),
         ("t_json_as.toml", "{\"a\": [[0,0],[1,0]], \"b\": [0.5,0.5], \"c\": [0,1]}\n".into()),
         ("t_implicit1000.toml", big_tableau(1000, true)),
+        // 600 stages of zeros and c = 1: c differs from the row sums in all 600 rows.
+        (
+            "t_wrongc600.toml",
+            format!(
+                "a = [{}]\nb = [{}]\nc = [{}]\n",
+                vec![format!("[{}]", vec!["0"; 600].join(",")); 600].join(","),
+                vec!["\"1/600\""; 600].join(","),
+                vec!["1"; 600].join(",")
+            ),
+        ),
         ("t_explicit1000.toml", big_tableau(1000, false)),
         (
             "t_longb.toml",
@@ -1203,6 +1245,10 @@ fn write_fixtures(d: &Path) {
         ("bl_cmdstr.json", "{\"command\": \"limits\"}\n".into()),
         ("bl_cmdnum.json", "{\"command\": [1, 2]}\n".into()),
         ("bl_check.json", "{\"command\": [\"check\", \"bl_ok.json\"]}\n".into()),
+        (
+            "bl_longmethod.json",
+            format!("{{\"command\": [\"limits\", \"-m\", \"{}\"]}}\n", "x".repeat(1_000_000)),
+        ),
         // Scenes.
         ("s_ok.toml", "fps = 60\nstiffest_k = 1e4\nlargest_d = 1\nvisible_k = 1\n[tolerances]\namplitude_loss_per_second = 0.05\n".into()),
         ("s_syntax.toml", "fps = \n".into()),

@@ -154,7 +154,7 @@ impl ImageFormat {
             Some("svg") => Ok(ImageFormat::Svg),
             _ => bail!(
                 "invalid value '{}' for --output: a plot is written as FILE.png or FILE.svg",
-                path.display()
+                crate::text::shown_path(path)
             ),
         }
     }
