@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::Args;
 
-use super::{Cli, Command, OutputArgs};
+use super::{BudgetArgs, Cli, Command, OutputArgs};
 use crate::Error;
 use crate::analysis::baseline::{compare, figure_names, missing};
 use crate::analysis::check::{Case, CheckReport, check, load, update};
@@ -32,6 +32,8 @@ pub struct CheckArgs {
     /// absolute for orders and rho_inf). Repeatable.
     #[arg(long, value_name = "FIELD=TOL", value_parser = parse_tol)]
     pub tol: Vec<(String, f64)>,
+    #[command(flatten)]
+    pub budget: BudgetArgs,
     #[command(flatten)]
     pub output: OutputArgs,
 }
@@ -198,6 +200,7 @@ fn cases(a: &CheckArgs) -> anyhow::Result<CheckReport> {
         all.push((f.clone(), load(f)?));
     }
     let flat: Vec<Case> = all.iter().flat_map(|(_, c)| c.iter().cloned()).collect();
+    check_budget(&flat, &a.budget)?;
     let report = check(&flat)?;
     if a.update {
         let mut k = 0;
@@ -217,6 +220,72 @@ fn cases(a: &CheckArgs) -> anyhow::Result<CheckReport> {
         }
     }
     Ok(report)
+}
+
+/// Refuse cases whose measurements, summed, are estimated over the work budget (an order case
+/// with `t_end = 1e15` ran for hours): each case's work as the command that measures the same
+/// figure estimates it (`teq limits`, `teq order`). A case whose method or equation does not
+/// build is left to its run, which reports it.
+fn check_budget(cases: &[Case], budget: &BudgetArgs) -> anyhow::Result<()> {
+    let budget = budget.resolve()?;
+    let works: Vec<f64> = cases.iter().map(|c| case_work(c).unwrap_or(0.0)).collect();
+    let work: f64 = works.iter().sum();
+    let Some(dearest) = (0..cases.len()).max_by(|&i, &j| works[i].total_cmp(&works[j])) else {
+        return Ok(());
+    };
+    let c = &cases[dearest];
+    let case = format!(
+        "{}, line {} ('{}', {:.1e})",
+        crate::text::value(&c.file),
+        c.line,
+        crate::text::value(&c.name),
+        works[dearest]
+    );
+    let what = if cases.len() == 1 {
+        format!("the case {case}")
+    } else {
+        format!("these {} cases (the dearest: {case})", cases.len())
+    };
+    Ok(budget.check(&what, work, cases.len())?)
+}
+
+/// The estimated work of measuring one case (see [`check_budget`]).
+fn case_work(c: &Case) -> Option<f64> {
+    use crate::analysis::budget::run_work_at;
+    use crate::analysis::check::Quantity as Q;
+    use crate::analysis::limits::limits_work;
+    let opts = crate::methods::MethodOptions {
+        beta: c.beta,
+        gamma: c.gamma,
+    };
+    let m = crate::methods::Method::parse_list(&c.method, &opts)
+        .ok()?
+        .into_iter()
+        .next()?;
+    let eq = match &c.equation {
+        Some(name) => crate::equations::AnyEquation::from_name(name, &c.params).ok()?,
+        None => crate::equations::SPRING.default_equation().ok()?,
+    };
+    Some(match c.check {
+        Q::OrderX | Q::OrderV => {
+            // The steps of the order study `measure` runs.
+            let t = c.t_end.unwrap_or_else(|| eq.default_t_end());
+            let r = eq.rate().unwrap_or(1.0);
+            let steps = crate::analysis::order::step_counts(t, 1e-3 / r, 0.3 / r, 14).ok()?;
+            steps
+                .iter()
+                .map(|&n| run_work_at(&m, &eq, n, t / n as f64))
+                .sum()
+        }
+        Q::SimulatedStability | Q::SimulatedMonotonicity => limits_work(&m, &eq, true),
+        Q::Stability
+        | Q::StabilityDt
+        | Q::Monotonicity
+        | Q::RhoInf
+        | Q::SubstepsPerFrame
+        | Q::KMax => limits_work(&m, &eq, false),
+        _ => 0.0,
+    })
 }
 
 fn baseline(path: &Path, a: &CheckArgs) -> anyhow::Result<CheckReport> {

@@ -734,6 +734,9 @@ cases! {
     check_t_end_zero: ["check", "@/c_tendzero.toml"] => USAGE, ["c_tendzero.toml", "line 7: t_end"];
     check_t_end_string: ["check", "@/c_tendstr.toml"] => USAGE, ["c_tendstr.toml", "line 7: t_end"];
     check_t_end_astronomical: ["check", "@/c_tendhuge.toml"] => USAGE, ["c_tendhuge.toml", "line 7: t_end"];
+    check_order_case_over_budget: ["check", "@/c_tend1e15.toml"] => BUDGET, ["c_tend1e15.toml", "line 1"];
+    check_implicit_1000_stages_over_budget: ["check", "@/c_implicit1000.toml"] => BUDGET, ["c_implicit1000.toml"];
+    check_case_budget_lifted_by_max_steps: ["check", "--max-steps", "1", "@/c_ok.toml"] => BUDGET, ["c_ok.toml"];
     check_order_expect_inf: ["check", "@/c_order_inf.toml"] => USAGE, ["c_order_inf.toml", "line 6: expect"];
     check_order_expect_unconditional: ["check", "@/c_order_word.toml"] => USAGE, ["c_order_word.toml", "line 6: expect", "'unconditional'"];
     check_stability_expect_exact: ["check", "@/c_stab_exact.toml"] => USAGE, ["c_stab_exact.toml", "line 6: expect", "'exact'"];
@@ -1200,6 +1203,8 @@ fn write_fixtures(d: &Path) {
         ("c_tendzero.toml", case_with("rk4", "spring", "order-x", "expect = 4\nt_end = 0")),
         ("c_tendstr.toml", case_with("rk4", "spring", "order-x", "expect = 4\nt_end = \"long\"")),
         ("c_tendhuge.toml", case_with("rk4", "spring", "order-x", "expect = 4\nt_end = 1e300")),
+        ("c_tend1e15.toml", case_with("rk4", "spring", "order-x", "expect = 4\nt_end = 1e15")),
+        ("c_implicit1000.toml", case_with("tableau:t_implicit1000.toml", "damping", "simulated-stability", "expect = 2")),
         ("c_order_inf.toml", case_with("rk4", "spring", "order-x", "expect = inf")),
         ("c_order_word.toml", case_with("rk4", "spring", "order-x", "expect = \"unconditional\"")),
         ("c_stab_exact.toml", case_with("rk4", "spring", "stability", "expect = \"exact\"")),
