@@ -400,6 +400,18 @@ impl MethodArgs {
                 .filter(|m| eq.is_none_or(|e| m.applies_to(e).is_ok()))
                 .collect(),
         };
+        // Each method once (`-m rk4,rk4,...` 2000 times ran 2000 identical analyses, past
+        // any time limit under the budget): the first of each name from each source.
+        let mut methods = methods;
+        let mut kept: Vec<(String, Option<std::path::PathBuf>)> = Vec::new();
+        methods.retain(|m| {
+            let key = (m.name.clone(), m.source.clone());
+            let new = !kept.contains(&key);
+            if new {
+                kept.push(key);
+            }
+            new
+        });
         // Each warning once (`-m t.toml,t.toml`), shortened as errors are, and at most a few.
         let mut seen: Vec<&String> = Vec::new();
         for w in methods.iter().flat_map(|m| &m.warnings) {

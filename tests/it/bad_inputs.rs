@@ -914,6 +914,7 @@ cases! {
     matrix_file_name_5000_characters: ["sh", r#"exec "$0" sweep -e system --stiffness "$(head -c 5000 /dev/zero | tr '\0' x)""#] => USAGE, ["--stiffness", "xxx...", "no extension"];
     vector_without_brackets_long: ["sh", r#"exec "$0" sweep -e system --stiffness '[[1]]' --x0 "$(yes 1, | head -n 20000 | tr -d '\n')1""#] => USAGE, ["--x0", "1,1,1..."];
     baseline_method_1e6_characters: ["check", "--baseline", "@/bl_longmethod.json"] => USAGE, ["--baseline", "bl_longmethod.json", "unknown method", "xxx..."];
+    limits_same_method_2000_times_runs_once: ["sh", r#"exec "$0" limits -e spring -m "$(yes rk4 | head -n 2000 | paste -sd, -)""#] => OK, [];
     tableau_warning_listing_600_rows: ["sweep", "-e", "damping", "--points", "2", "-m", "tableau:@/t_wrongc600.toml,tableau:@/t_wrongc600.toml"] => OK, ["c differs from the row sums"];
 }
 
