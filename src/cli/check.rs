@@ -5,9 +5,9 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context;
-use clap::{Args, Parser};
+use clap::Args;
 
-use super::{Cli, Command, OutputArgs};
+use super::{BudgetArgs, Cli, Command, OutputArgs};
 use crate::Error;
 use crate::analysis::baseline::{compare, figure_names, missing};
 use crate::analysis::check::{Case, CheckReport, check, load, update};
@@ -32,6 +32,8 @@ pub struct CheckArgs {
     /// absolute for orders and rho_inf). Repeatable.
     #[arg(long, value_name = "FIELD=TOL", value_parser = parse_tol)]
     pub tol: Vec<(String, f64)>,
+    #[command(flatten)]
+    pub budget: BudgetArgs,
     #[command(flatten)]
     pub output: OutputArgs,
 }
@@ -129,8 +131,12 @@ pub fn run(a: CheckArgs) -> anyhow::Result<ExitCode> {
             report.outcomes.len(),
             if report.outcomes.len() == 1 { "" } else { "s" }
         );
-        for c in &changed {
-            eprintln!("  {c}");
+        const SHOWN: usize = 10;
+        for c in changed.iter().take(SHOWN) {
+            eprintln!("  {}", crate::text::message(c));
+        }
+        if changed.len() > SHOWN {
+            eprintln!("  ... and {} more", changed.len() - SHOWN);
         }
     }
     a.output.write(&report)?;
@@ -194,6 +200,7 @@ fn cases(a: &CheckArgs) -> anyhow::Result<CheckReport> {
         all.push((f.clone(), load(f)?));
     }
     let flat: Vec<Case> = all.iter().flat_map(|(_, c)| c.iter().cloned()).collect();
+    check_budget(&flat, &a.budget)?;
     let report = check(&flat)?;
     if a.update {
         let mut k = 0;
@@ -207,7 +214,7 @@ fn cases(a: &CheckArgs) -> anyhow::Result<CheckReport> {
                 anyhow::bail!("--update rewrites case files; standard input has none to rewrite");
             }
             let text = crate::input::file::read_text(f, crate::input::file::MAX_DOCUMENT_BYTES)
-                .with_context(|| format!("could not read '{}'", f.display()))?;
+                .with_context(|| format!("could not read '{}'", crate::text::shown_path(f)))?;
             let new = update(&text, &measured)?;
             crate::report::write_output(Some(f), new.as_bytes())?;
         }
@@ -215,25 +222,90 @@ fn cases(a: &CheckArgs) -> anyhow::Result<CheckReport> {
     Ok(report)
 }
 
+/// Refuse cases whose measurements, summed, are estimated over the work budget (an order case
+/// with `t_end = 1e15` ran for hours): each case's work as the command that measures the same
+/// figure estimates it (`teq limits`, `teq order`). A case whose method or equation does not
+/// build is left to its run, which reports it.
+fn check_budget(cases: &[Case], budget: &BudgetArgs) -> anyhow::Result<()> {
+    let budget = budget.resolve()?;
+    let works: Vec<f64> = cases.iter().map(|c| case_work(c).unwrap_or(0.0)).collect();
+    let work: f64 = works.iter().sum();
+    let Some(dearest) = (0..cases.len()).max_by(|&i, &j| works[i].total_cmp(&works[j])) else {
+        return Ok(());
+    };
+    let c = &cases[dearest];
+    let case = format!(
+        "{}, line {} ('{}', {:.1e})",
+        crate::text::value(&c.file),
+        c.line,
+        crate::text::value(&c.name),
+        works[dearest]
+    );
+    let what = if cases.len() == 1 {
+        format!("the case {case}")
+    } else {
+        format!("these {} cases (the dearest: {case})", cases.len())
+    };
+    Ok(budget.check(&what, work, cases.len())?)
+}
+
+/// The estimated work of measuring one case (see [`check_budget`]).
+fn case_work(c: &Case) -> Option<f64> {
+    use crate::analysis::budget::run_work_at;
+    use crate::analysis::check::Quantity as Q;
+    use crate::analysis::limits::limits_work;
+    let opts = crate::methods::MethodOptions {
+        beta: c.beta,
+        gamma: c.gamma,
+    };
+    let m = crate::methods::Method::parse_list(&c.method, &opts)
+        .ok()?
+        .into_iter()
+        .next()?;
+    let eq = match &c.equation {
+        Some(name) => crate::equations::AnyEquation::from_name(name, &c.params).ok()?,
+        None => crate::equations::SPRING.default_equation().ok()?,
+    };
+    Some(match c.check {
+        Q::OrderX | Q::OrderV => {
+            // The steps of the order study `measure` runs.
+            let t = c.t_end.unwrap_or_else(|| eq.default_t_end());
+            let r = eq.rate().unwrap_or(1.0);
+            let steps = crate::analysis::order::step_counts(t, 1e-3 / r, 0.3 / r, 14).ok()?;
+            steps
+                .iter()
+                .map(|&n| run_work_at(&m, &eq, n, t / n as f64))
+                .sum()
+        }
+        Q::SimulatedStability | Q::SimulatedMonotonicity => limits_work(&m, &eq, true),
+        Q::Stability
+        | Q::StabilityDt
+        | Q::Monotonicity
+        | Q::RhoInf
+        | Q::SubstepsPerFrame
+        | Q::KMax => limits_work(&m, &eq, false),
+        _ => 0.0,
+    })
+}
+
 fn baseline(path: &Path, a: &CheckArgs) -> anyhow::Result<CheckReport> {
-    let label = path.display().to_string();
+    let label = crate::text::shown_path(path);
     let (saved, command) = read_baseline(path)?;
-    let cli = Cli::try_parse_from(std::iter::once("teq".to_string()).chain(command.clone()))
-        .map_err(|e| {
-            // clap's message, without its prefix and cut to its first lines (a command with
-            // no subcommand would otherwise print teq's whole help).
-            let text = e.to_string();
-            let text = text.trim_start().strip_prefix("error:").unwrap_or(&text);
-            Error::invalid_path(
-                "--baseline",
-                path,
-                format!(
-                    "its command 'teq {}' does not parse: {}",
-                    crate::text::value(&command.join(" ")),
-                    crate::text::lines(text.trim())
-                ),
-            )
-        })?;
+    let cli = Cli::try_parse_words(&command).map_err(|e| {
+        // clap's message, without its prefix and cut to its first lines (a command with
+        // no subcommand would otherwise print teq's whole help).
+        let text = e.to_string();
+        let text = text.trim_start().strip_prefix("error:").unwrap_or(&text);
+        Error::invalid_path(
+            "--baseline",
+            path,
+            format!(
+                "its command 'teq {}' does not parse: {}",
+                crate::text::value(&command.join(" ")),
+                crate::text::lines(text.trim())
+            ),
+        )
+    })?;
     let figures = figure_names(&saved);
     if let Some(t) = a.tol.iter().find(|(k, _)| !figures.contains(k)) {
         return Err(Error::invalid(
