@@ -82,8 +82,9 @@ fn spring_hand_symplectic_euler(bencher: divan::Bencher) {
 
 /// The trapezoidal rule on `x'' = -K x` by its closed form, written out by hand:
 /// `x1 = x0 + h/2 (v0 + v1)`, `v1 = v0 - h K/2 (x0 + x1)`, solved once for
-/// `x1 = ((1 - c) x0 + h v0) / (1 + c)` with `c = h^2 K / 4`. teq's generic implicit stepper
-/// (`spring_generic/trapezoidal`) solves the stage equation through its general path.
+/// `x1 = ((1 - c) x0 + h v0) / (1 + c)` with `c = h^2 K / 4`. teq's implicit stepper
+/// (`spring_generic/trapezoidal`) solves the stage equations as it does on any equation
+/// (residual, factored 1 x 1 Newton matrix, update), with the sizes known at compile time.
 #[divan::bench]
 fn spring_hand_trapezoidal(bencher: divan::Bencher) {
     bencher
@@ -97,6 +98,25 @@ fn spring_hand_trapezoidal(bencher: divan::Bencher) {
                 let x1 = p * x + q * v;
                 v = s * v - r * (x + x1);
                 x = x1;
+            }
+            black_box((x, v))
+        });
+}
+
+/// Backward Euler on `x'' = -K x` by its closed form, written out by hand:
+/// `v1 = v0 - h K x1`, `x1 = x0 + h v1`, solved once for `v1 = (v0 - h K x0) / (1 + h^2 K)`.
+/// Beside `spring_generic/backward-euler`.
+#[divan::bench]
+fn spring_hand_backward_euler(bencher: divan::Bencher) {
+    bencher
+        .counter(divan::counter::ItemsCount::new(STEPS))
+        .bench(|| {
+            let (k, h) = (black_box(1.0f64), black_box(H));
+            let (p, q) = (1.0 / (1.0 + h * h * k), h * k);
+            let (mut x, mut v) = (1.0f64, 0.0f64);
+            for _ in 0..STEPS {
+                v = p * (v - q * x);
+                x += h * v;
             }
             black_box((x, v))
         });

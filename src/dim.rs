@@ -25,6 +25,10 @@ pub trait Dim: Copy + Send + Sync + Debug + 'static {
     }
     fn ext(self) -> Self::Ext;
     fn zeros<T: Real>(self) -> Self::Buf<T>;
+    /// Zeros for a block of `len <= self.len()` entries (an implicit stage's positions or
+    /// velocities): a whole fixed-size array, whose first `len` entries are the block, or a
+    /// vector of exactly `len`.
+    fn block<T: Real>(self, len: usize) -> Self::Buf<T>;
 
     /// Call `f` with `K` zeroed scratch vectors of this length: local arrays for fixed sizes (no
     /// memory traffic once inlined), vectors kept in `work` for dynamic sizes (allocated the first
@@ -68,6 +72,10 @@ macro_rules! fixed {
             }
             #[inline(always)]
             fn zeros<T: Real>(self) -> [T; $n] {
+                [T::zero(); $n]
+            }
+            fn block<T: Real>(self, len: usize) -> [T; $n] {
+                assert!(len <= $n, "a block of {len} in a state of {}", $n);
                 [T::zero(); $n]
             }
             #[inline(always)]
@@ -118,6 +126,9 @@ impl Dim for Dynamic {
     }
     fn zeros<T: Real>(self) -> Vec<T> {
         vec![T::zero(); self.0]
+    }
+    fn block<T: Real>(self, len: usize) -> Vec<T> {
+        vec![T::zero(); len]
     }
     #[inline]
     fn with_scratch<T: Real, R, const K: usize>(

@@ -11,7 +11,7 @@ use super::{
 use crate::dim::Fixed;
 use crate::error::Result;
 use crate::error::StepError;
-use crate::linalg::{DenseFactor, stage_matrix};
+use crate::linalg::{SmallFactor, stage_matrix};
 use crate::real::Real;
 
 /// `--g`: the acceleration.
@@ -79,7 +79,7 @@ pub struct Constant {
 
 impl Equation for Constant {
     type Dim = Fixed<2>;
-    type Factor<T: Real> = DenseFactor<T>;
+    type Factor<T: Real> = SmallFactor<T, 1>;
 
     fn dim(&self) -> Fixed<2> {
         Fixed
@@ -94,12 +94,12 @@ impl Equation for Constant {
     fn accel<T: Real>(&self, _t: f64, _x: &[T], _v: &[T], out: &mut [T]) {
         out[0] = T::from_f64(self.g);
     }
-    fn new_factor<T: Real>(&self, stages: usize) -> DenseFactor<T> {
-        DenseFactor::new(stages)
+    fn new_factor<T: Real>(&self, stages: usize) -> SmallFactor<T, 1> {
+        SmallFactor::new(stages)
     }
     fn factor<T: Real>(
         &self,
-        f: &mut DenseFactor<T>,
+        f: &mut SmallFactor<T, 1>,
         hcx: &[T],
         hcv: &[T],
         _at: Option<(&[T], &[T])>,

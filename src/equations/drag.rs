@@ -11,7 +11,7 @@ use super::{
 use crate::dim::Fixed;
 use crate::error::Result;
 use crate::error::StepError;
-use crate::linalg::DenseFactor;
+use crate::linalg::SmallFactor;
 use crate::real::Real;
 
 /// `--c`: the drag coefficient.
@@ -83,7 +83,7 @@ pub struct Drag {
 
 impl Equation for Drag {
     type Dim = Fixed<2>;
-    type Factor<T: Real> = DenseFactor<T>;
+    type Factor<T: Real> = SmallFactor<T, 1>;
 
     fn dim(&self) -> Fixed<2> {
         Fixed
@@ -98,12 +98,12 @@ impl Equation for Drag {
     fn accel<T: Real>(&self, _t: f64, _x: &[T], v: &[T], out: &mut [T]) {
         out[0] = -T::from_f64(self.c) * v[0] * v[0].abs();
     }
-    fn new_factor<T: Real>(&self, stages: usize) -> DenseFactor<T> {
-        DenseFactor::new(stages)
+    fn new_factor<T: Real>(&self, stages: usize) -> SmallFactor<T, 1> {
+        SmallFactor::new(stages)
     }
     fn factor<T: Real>(
         &self,
-        f: &mut DenseFactor<T>,
+        f: &mut SmallFactor<T, 1>,
         _hcx: &[T],
         hcv: &[T],
         at: Option<(&[T], &[T])>,

@@ -24,7 +24,7 @@ use super::{
 };
 use crate::dim::Fixed;
 use crate::error::{Result, StepError};
-use crate::linalg::{DenseFactor, stage_matrix};
+use crate::linalg::{SmallFactor, stage_matrix};
 use crate::real::Real;
 
 /// `--f`: the force's amplitude per unit mass.
@@ -231,7 +231,7 @@ pub fn divided2(a: Complex<f64>, b: Complex<f64>, c: Complex<f64>) -> Complex<f6
 
 impl Equation for Forced {
     type Dim = Fixed<2>;
-    type Factor<T: Real> = DenseFactor<T>;
+    type Factor<T: Real> = SmallFactor<T, 1>;
 
     fn dim(&self) -> Fixed<2> {
         Fixed
@@ -247,12 +247,12 @@ impl Equation for Forced {
         let force = T::from_f64(self.f * (self.omega * t).cos());
         out[0] = T::from_f64(-self.k) * x[0] - T::from_f64(self.d) * v[0] + force;
     }
-    fn new_factor<T: Real>(&self, stages: usize) -> DenseFactor<T> {
-        DenseFactor::new(stages)
+    fn new_factor<T: Real>(&self, stages: usize) -> SmallFactor<T, 1> {
+        SmallFactor::new(stages)
     }
     fn factor<T: Real>(
         &self,
-        f: &mut DenseFactor<T>,
+        f: &mut SmallFactor<T, 1>,
         hcx: &[T],
         hcv: &[T],
         _at: Option<(&[T], &[T])>,

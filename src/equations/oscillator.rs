@@ -12,7 +12,7 @@ use super::{
 use crate::dim::Fixed;
 use crate::error::Result;
 use crate::error::StepError;
-use crate::linalg::{DenseFactor, stage_matrix};
+use crate::linalg::{SmallFactor, stage_matrix};
 use crate::real::Real;
 
 /// `--k`: the stiffness per unit mass.
@@ -263,7 +263,7 @@ impl Oscillator {
 
 impl Equation for Oscillator {
     type Dim = Fixed<2>;
-    type Factor<T: Real> = DenseFactor<T>;
+    type Factor<T: Real> = SmallFactor<T, 1>;
 
     fn dim(&self) -> Fixed<2> {
         Fixed
@@ -285,12 +285,12 @@ impl Equation for Oscillator {
             spring - T::from_f64(self.d) * v[0]
         };
     }
-    fn new_factor<T: Real>(&self, stages: usize) -> DenseFactor<T> {
-        DenseFactor::new(stages)
+    fn new_factor<T: Real>(&self, stages: usize) -> SmallFactor<T, 1> {
+        SmallFactor::new(stages)
     }
     fn factor<T: Real>(
         &self,
-        f: &mut DenseFactor<T>,
+        f: &mut SmallFactor<T, 1>,
         hcx: &[T],
         hcv: &[T],
         _at: Option<(&[T], &[T])>,

@@ -18,7 +18,7 @@ use super::{
 };
 use crate::dim::Fixed;
 use crate::error::{Result, StepError};
-use crate::linalg::{DenseFactor, stage_matrix};
+use crate::linalg::{SmallFactor, stage_matrix};
 use crate::real::Real;
 
 static PARAMS: [Param; 2] = [
@@ -70,7 +70,7 @@ pub struct ProtheroRobinson {
 
 impl Equation for ProtheroRobinson {
     type Dim = Fixed<2>;
-    type Factor<T: Real> = DenseFactor<T>;
+    type Factor<T: Real> = SmallFactor<T, 2>;
 
     fn dim(&self) -> Fixed<2> {
         Fixed
@@ -90,12 +90,12 @@ impl Equation for ProtheroRobinson {
         out[0] = a * d0 - b * y[1] + T::from_f64(c);
         out[1] = b * d0 + a * y[1];
     }
-    fn new_factor<T: Real>(&self, stages: usize) -> DenseFactor<T> {
-        DenseFactor::new(2 * stages)
+    fn new_factor<T: Real>(&self, stages: usize) -> SmallFactor<T, 2> {
+        SmallFactor::new(2 * stages)
     }
     fn factor<T: Real>(
         &self,
-        f: &mut DenseFactor<T>,
+        f: &mut SmallFactor<T, 2>,
         _hcx: &[T],
         hcv: &[T],
         _at: Option<(&[T], &[T])>,

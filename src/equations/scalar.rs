@@ -12,7 +12,7 @@ use super::{
 use crate::dim::Fixed;
 use crate::error::StepError;
 use crate::error::{Error, Result};
-use crate::linalg::{DenseFactor, stage_matrix};
+use crate::linalg::{SmallFactor, stage_matrix};
 use crate::real::Real;
 
 pub use nalgebra::Complex;
@@ -95,8 +95,8 @@ impl Scalar {
 }
 
 /// Factor the stage matrix of a first-order equation with a constant Jacobian `j` (nv x nv).
-fn factor_first_order<T: Real>(
-    f: &mut DenseFactor<T>,
+fn factor_first_order<T: Real, const N: usize>(
+    f: &mut SmallFactor<T, N>,
     nv: usize,
     j: &[f64],
     hcv: &[T],
@@ -110,7 +110,7 @@ fn factor_first_order<T: Real>(
 
 impl Equation for Scalar {
     type Dim = Fixed<1>;
-    type Factor<T: Real> = DenseFactor<T>;
+    type Factor<T: Real> = SmallFactor<T, 1>;
 
     fn dim(&self) -> Fixed<1> {
         Fixed
@@ -125,12 +125,12 @@ impl Equation for Scalar {
     fn accel<T: Real>(&self, _t: f64, _x: &[T], y: &[T], out: &mut [T]) {
         out[0] = T::from_f64(self.lambda) * y[0];
     }
-    fn new_factor<T: Real>(&self, stages: usize) -> DenseFactor<T> {
-        DenseFactor::new(stages)
+    fn new_factor<T: Real>(&self, stages: usize) -> SmallFactor<T, 1> {
+        SmallFactor::new(stages)
     }
     fn factor<T: Real>(
         &self,
-        f: &mut DenseFactor<T>,
+        f: &mut SmallFactor<T, 1>,
         _hcx: &[T],
         hcv: &[T],
         _at: Option<(&[T], &[T])>,
@@ -208,7 +208,7 @@ impl ComplexScalar {
 
 impl Equation for ComplexScalar {
     type Dim = Fixed<2>;
-    type Factor<T: Real> = DenseFactor<T>;
+    type Factor<T: Real> = SmallFactor<T, 2>;
 
     fn dim(&self) -> Fixed<2> {
         Fixed
@@ -225,12 +225,12 @@ impl Equation for ComplexScalar {
         out[0] = a * y[0] - b * y[1];
         out[1] = b * y[0] + a * y[1];
     }
-    fn new_factor<T: Real>(&self, stages: usize) -> DenseFactor<T> {
-        DenseFactor::new(2 * stages)
+    fn new_factor<T: Real>(&self, stages: usize) -> SmallFactor<T, 2> {
+        SmallFactor::new(2 * stages)
     }
     fn factor<T: Real>(
         &self,
-        f: &mut DenseFactor<T>,
+        f: &mut SmallFactor<T, 2>,
         _hcx: &[T],
         hcv: &[T],
         _at: Option<(&[T], &[T])>,

@@ -12,6 +12,121 @@ use crate::real::Real;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Singular;
 
+// The four algorithms below are written once, over row-major slices of an n x n matrix, and
+// inlined into both the run-time sized factors ([`DenseLu`], [`DenseCholesky`], [`DenseFactor`])
+// and the compile-time sized [`FixedFactor`]: the same source, so the same operations in the same
+// order, and bitwise the same results (with `n` a constant the loops unroll; a 1 x 1 Cholesky
+// solve is two divisions by the square root, as at run time).
+
+/// Gaussian elimination with partial pivoting in place: `P A = L U`, the multipliers below the
+/// diagonal, the pivot rows in `piv`.
+#[inline(always)]
+fn lu_factor<T: Real>(n: usize, a: &mut [T], piv: &mut [usize]) -> Result<(), Singular> {
+    for k in 0..n {
+        let mut p = k;
+        let mut best = a[k * n + k].abs();
+        for i in k + 1..n {
+            let v = a[i * n + k].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if !(best.is_finite() && best > T::zero()) {
+            return Err(Singular);
+        }
+        piv[k] = p;
+        if p != k {
+            for j in 0..n {
+                a.swap(k * n + j, p * n + j);
+            }
+        }
+        let pivot = a[k * n + k];
+        for i in k + 1..n {
+            let l = a[i * n + k] / pivot;
+            a[i * n + k] = l;
+            if l != T::zero() {
+                for j in k + 1..n {
+                    let u = a[k * n + j];
+                    a[i * n + j] -= l * u;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Solve `A x = b` in place from [`lu_factor`]'s factors.
+#[inline(always)]
+fn lu_solve<T: Real>(n: usize, a: &[T], piv: &[usize], b: &mut [T]) {
+    for (k, &p) in piv[..n].iter().enumerate() {
+        b.swap(k, p);
+    }
+    for i in 0..n {
+        let mut s = b[i];
+        for j in 0..i {
+            s -= a[i * n + j] * b[j];
+        }
+        b[i] = s;
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for j in i + 1..n {
+            s -= a[i * n + j] * b[j];
+        }
+        b[i] = s / a[i * n + i];
+    }
+}
+
+/// `A = L L^T` in place (the lower triangle is read and overwritten by L).
+#[inline(always)]
+fn cholesky_factor<T: Real>(n: usize, l: &mut [T]) -> Result<(), Singular> {
+    for j in 0..n {
+        let mut d = l[j * n + j];
+        for k in 0..j {
+            d -= l[j * n + k] * l[j * n + k];
+        }
+        if !(d.is_finite() && d > T::zero()) {
+            return Err(Singular);
+        }
+        let d = d.sqrt();
+        l[j * n + j] = d;
+        for i in j + 1..n {
+            let mut s = l[i * n + j];
+            for k in 0..j {
+                s -= l[i * n + k] * l[j * n + k];
+            }
+            l[i * n + j] = s / d;
+        }
+    }
+    Ok(())
+}
+
+/// Solve `L L^T x = b` in place from [`cholesky_factor`]'s factor.
+#[inline(always)]
+fn cholesky_solve<T: Real>(n: usize, l: &[T], b: &mut [T]) {
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[i * n + k] * b[k];
+        }
+        b[i] = s / l[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= l[k * n + i] * b[k];
+        }
+        b[i] = s / l[i * n + i];
+    }
+}
+
+/// Whether the row-major n x n `m` is exactly symmetric.
+#[inline(always)]
+fn symmetric<T: Real>(n: usize, m: &[T]) -> bool {
+    (0..n).all(|i| (0..i).all(|j| m[i * n + j] == m[j * n + i]))
+}
+
 /// `P A = L U` of an n x n matrix, row-major.
 #[derive(Clone, Debug)]
 pub struct DenseLu<T> {
@@ -40,62 +155,12 @@ impl<T: Real> DenseLu<T> {
 
     /// Factor the matrix held in place.
     pub fn factor(&mut self) -> Result<(), Singular> {
-        let n = self.n;
-        let a = &mut self.a;
-        for k in 0..n {
-            let mut p = k;
-            let mut best = a[k * n + k].abs();
-            for i in k + 1..n {
-                let v = a[i * n + k].abs();
-                if v > best {
-                    best = v;
-                    p = i;
-                }
-            }
-            if !(best.is_finite() && best > T::zero()) {
-                return Err(Singular);
-            }
-            self.piv[k] = p;
-            if p != k {
-                for j in 0..n {
-                    a.swap(k * n + j, p * n + j);
-                }
-            }
-            let pivot = a[k * n + k];
-            for i in k + 1..n {
-                let l = a[i * n + k] / pivot;
-                a[i * n + k] = l;
-                if l != T::zero() {
-                    for j in k + 1..n {
-                        let u = a[k * n + j];
-                        a[i * n + j] -= l * u;
-                    }
-                }
-            }
-        }
-        Ok(())
+        lu_factor(self.n, &mut self.a, &mut self.piv)
     }
 
     /// Solve `A x = b` in place.
     pub fn solve(&self, b: &mut [T]) {
-        let (n, a) = (self.n, &self.a);
-        for k in 0..n {
-            b.swap(k, self.piv[k]);
-        }
-        for i in 0..n {
-            let mut s = b[i];
-            for j in 0..i {
-                s -= a[i * n + j] * b[j];
-            }
-            b[i] = s;
-        }
-        for i in (0..n).rev() {
-            let mut s = b[i];
-            for j in i + 1..n {
-                s -= a[i * n + j] * b[j];
-            }
-            b[i] = s / a[i * n + i];
-        }
+        lu_solve(self.n, &self.a, &self.piv, b)
     }
 }
 
@@ -120,44 +185,11 @@ impl<T: Real> DenseCholesky<T> {
 
     /// Factor in place; `Err` when the matrix is not (numerically) positive definite.
     pub fn factor(&mut self) -> Result<(), Singular> {
-        let (n, l) = (self.n, &mut self.l);
-        for j in 0..n {
-            let mut d = l[j * n + j];
-            for k in 0..j {
-                d -= l[j * n + k] * l[j * n + k];
-            }
-            if !(d.is_finite() && d > T::zero()) {
-                return Err(Singular);
-            }
-            let d = d.sqrt();
-            l[j * n + j] = d;
-            for i in j + 1..n {
-                let mut s = l[i * n + j];
-                for k in 0..j {
-                    s -= l[i * n + k] * l[j * n + k];
-                }
-                l[i * n + j] = s / d;
-            }
-        }
-        Ok(())
+        cholesky_factor(self.n, &mut self.l)
     }
 
     pub fn solve(&self, b: &mut [T]) {
-        let (n, l) = (self.n, &self.l);
-        for i in 0..n {
-            let mut s = b[i];
-            for k in 0..i {
-                s -= l[i * n + k] * b[k];
-            }
-            b[i] = s / l[i * n + i];
-        }
-        for i in (0..n).rev() {
-            let mut s = b[i];
-            for k in i + 1..n {
-                s -= l[k * n + i] * b[k];
-            }
-            b[i] = s / l[i * n + i];
-        }
+        cholesky_solve(self.n, &self.l, b)
     }
 }
 
@@ -190,8 +222,7 @@ impl<T: Real> DenseFactor<T> {
     pub fn factor_from(&mut self, m: &[T]) -> Result<(), Singular> {
         let n = self.n;
         debug_assert_eq!(m.len(), n * n);
-        let symmetric = (0..n).all(|i| (0..i).all(|j| m[i * n + j] == m[j * n + i]));
-        if symmetric {
+        if symmetric(n, m) {
             self.cholesky.matrix_mut().copy_from_slice(m);
             if self.cholesky.factor().is_ok() {
                 self.use_cholesky = true;
@@ -227,6 +258,124 @@ impl<T: Real> DenseFactor<T> {
 
     pub fn n(&self) -> usize {
         self.n
+    }
+}
+
+/// [`DenseFactor`] of an N x N matrix with N known at compile time: the matrix, its factors and
+/// the pivots in arrays (no heap, no run-time sizes), factored and solved by the same code.
+#[derive(Clone, Debug)]
+pub struct FixedFactor<T, const N: usize> {
+    /// The Cholesky factor L or the LU factors, whichever `use_cholesky` says.
+    a: [[T; N]; N],
+    piv: [usize; N],
+    use_cholesky: bool,
+}
+
+impl<T: Real, const N: usize> Default for FixedFactor<T, N> {
+    fn default() -> Self {
+        FixedFactor {
+            a: [[T::zero(); N]; N],
+            piv: std::array::from_fn(|i| i),
+            use_cholesky: false,
+        }
+    }
+}
+
+impl<T: Real, const N: usize> FixedFactor<T, N> {
+    /// Factor `m` (row-major N x N) as [`DenseFactor::factor_from`] does.
+    #[inline]
+    pub fn factor_from(&mut self, m: &[T]) -> Result<(), Singular> {
+        debug_assert_eq!(m.len(), N * N);
+        let a = self.a.as_flattened_mut();
+        if symmetric(N, m) {
+            a.copy_from_slice(m);
+            if cholesky_factor(N, a).is_ok() {
+                self.use_cholesky = true;
+                return Ok(());
+            }
+        }
+        self.use_cholesky = false;
+        a.copy_from_slice(m);
+        lu_factor(N, a, &mut self.piv)
+    }
+
+    /// Factor the matrix that `fill` writes (row-major N x N, every entry), built on the stack.
+    #[inline]
+    pub fn factor_with(&mut self, fill: impl FnOnce(&mut [T])) -> Result<(), Singular> {
+        let mut m = [[T::zero(); N]; N];
+        fill(m.as_flattened_mut());
+        self.factor_from(m.as_flattened())
+    }
+
+    #[inline(always)]
+    pub fn solve(&self, b: &mut [T]) {
+        let a = self.a.as_flattened();
+        if self.use_cholesky {
+            cholesky_solve(N, a, b)
+        } else {
+            lu_solve(N, a, &self.piv, b)
+        }
+    }
+
+    pub fn is_cholesky(&self) -> bool {
+        self.use_cholesky
+    }
+}
+
+/// The stage factor of an equation whose implicit stages have N unknowns each: a
+/// [`FixedFactor`] for one stage at a time (every diagonally implicit tableau, Newmark and its
+/// family), a [`DenseFactor`] for the `s N` unknowns of coupled stages (a fully implicit
+/// tableau such as Gauss-Legendre), whose size is known only at run time.
+#[derive(Clone, Debug)]
+pub enum SmallFactor<T, const N: usize> {
+    Fixed(FixedFactor<T, N>),
+    Dense(DenseFactor<T>),
+}
+
+impl<T: Real, const N: usize> SmallFactor<T, N> {
+    /// Storage for n x n factorizations: fixed when n = N.
+    pub fn new(n: usize) -> Self {
+        if n == N {
+            SmallFactor::Fixed(FixedFactor::default())
+        } else {
+            SmallFactor::Dense(DenseFactor::new(n))
+        }
+    }
+
+    pub fn n(&self) -> usize {
+        match self {
+            SmallFactor::Fixed(_) => N,
+            SmallFactor::Dense(f) => f.n(),
+        }
+    }
+
+    pub fn factor_from(&mut self, m: &[T]) -> Result<(), Singular> {
+        match self {
+            SmallFactor::Fixed(f) => f.factor_from(m),
+            SmallFactor::Dense(f) => f.factor_from(m),
+        }
+    }
+
+    pub fn factor_with(&mut self, fill: impl FnOnce(&mut [T])) -> Result<(), Singular> {
+        match self {
+            SmallFactor::Fixed(f) => f.factor_with(fill),
+            SmallFactor::Dense(f) => f.factor_with(fill),
+        }
+    }
+
+    #[inline(always)]
+    pub fn solve(&self, b: &mut [T]) {
+        match self {
+            SmallFactor::Fixed(f) => f.solve(b),
+            SmallFactor::Dense(f) => f.solve(b),
+        }
+    }
+
+    pub fn is_cholesky(&self) -> bool {
+        match self {
+            SmallFactor::Fixed(f) => f.is_cholesky(),
+            SmallFactor::Dense(f) => f.is_cholesky(),
+        }
     }
 }
 
@@ -267,6 +416,50 @@ mod tests {
         let mut b = [3.0, 3.0];
         f.solve(&mut b);
         assert!((b[0] - 1.0).abs() < 1e-15 && (b[1] - 1.0).abs() < 1e-15);
+    }
+
+    /// The compile-time factor against the run-time one on the same matrices: the same bits
+    /// of the solution (same code, same order of operations), on both of its paths: Cholesky
+    /// for a symmetric positive definite matrix, LU (with a row swap) for a non-symmetric or
+    /// an indefinite one, and the same refusal of a singular one.
+    #[test]
+    fn fixed_factor_is_bitwise_the_dense_factor() {
+        fn both<const N: usize>(m: &[f64], b: &[f64]) -> Option<(bool, Vec<u64>)> {
+            let mut dense = DenseFactor::<f64>::new(N);
+            let mut fixed = FixedFactor::<f64, N>::default();
+            let (d, f) = (dense.factor_from(m), fixed.factor_from(m));
+            assert_eq!(d, f, "{m:?}");
+            d.ok()?;
+            assert_eq!(dense.is_cholesky(), fixed.is_cholesky());
+            let (mut bd, mut bf) = (b.to_vec(), b.to_vec());
+            dense.solve(&mut bd);
+            fixed.solve(&mut bf);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&bd), bits(&bf), "{m:?}");
+            Some((fixed.is_cholesky(), bits(&bf)))
+        }
+        // 1 x 1: Cholesky when positive (r / sqrt(m) / sqrt(m)), LU when negative (r / m).
+        let (chol, x) = both::<1>(&[1.0 + 1e-3 * 0.3], &[0.7]).unwrap();
+        let l = (1.0f64 + 1e-3 * 0.3).sqrt();
+        assert!(chol && x == [(0.7 / l / l).to_bits()]);
+        let (chol, x) = both::<1>(&[-3.0], &[0.7]).unwrap();
+        assert!(!chol && x == [(0.7f64 / -3.0).to_bits()]);
+        assert!(both::<1>(&[0.0], &[1.0]).is_none());
+        // 2 x 2: SPD, non-symmetric with a zero leading pivot, symmetric indefinite, singular.
+        assert!(both::<2>(&[4.0, 1.0, 1.0, 3.0], &[1.0, 2.0]).unwrap().0);
+        assert!(!both::<2>(&[0.0, 2.0, 1.0, 0.3], &[1.0, 2.0]).unwrap().0);
+        assert!(!both::<2>(&[1.0, 2.0, 2.0, 1.0], &[3.0, -1.0]).unwrap().0);
+        assert!(both::<2>(&[1.0, 2.0, 2.0, 4.0], &[1.0, 1.0]).is_none());
+        // The small factor picks the fixed storage for N unknowns only.
+        assert!(matches!(
+            SmallFactor::<f64, 2>::new(2),
+            SmallFactor::Fixed(_)
+        ));
+        assert!(matches!(
+            SmallFactor::<f64, 2>::new(4),
+            SmallFactor::Dense(_)
+        ));
+        assert_eq!(SmallFactor::<f64, 2>::new(4).n(), 4);
     }
 
     #[test]

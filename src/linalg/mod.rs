@@ -10,7 +10,7 @@ pub mod free;
 pub mod modes;
 
 pub use csr::Csr;
-pub use dense::{DenseCholesky, DenseFactor, DenseLu, Singular};
+pub use dense::{DenseCholesky, DenseFactor, DenseLu, FixedFactor, Singular, SmallFactor};
 
 use crate::real::Real;
 
@@ -165,6 +165,14 @@ impl<T: Real> StageFactor<T> for DenseFactor<T> {
     #[inline]
     fn solve(&mut self, b: &mut [T]) -> bool {
         DenseFactor::solve(self, b);
+        b.iter().all(|v| v.is_finite())
+    }
+}
+
+impl<T: Real, const N: usize> StageFactor<T> for SmallFactor<T, N> {
+    #[inline(always)]
+    fn solve(&mut self, b: &mut [T]) -> bool {
+        SmallFactor::solve(self, b);
         b.iter().all(|v| v.is_finite())
     }
 }

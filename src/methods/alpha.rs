@@ -16,7 +16,7 @@
 //! eigenvalue. The starting acceleration is the equation's, `M a0 = f(x0, v0)` (one force
 //! evaluation).
 
-use super::implicit::StageSolver;
+use super::implicit::OneStage;
 use super::{Counts, StepError, Stepper, start_with_acceleration};
 use crate::dim::Dim;
 use crate::equations::Equation;
@@ -304,7 +304,7 @@ pub fn warnings(p: &AlphaParams, name: &str) -> Vec<String> {
 
 /// The generalized-alpha stepper (see the module documentation).
 pub struct GeneralizedAlpha<E: Equation, T: Real> {
-    solver: StageSolver<E, T>,
+    solver: OneStage<E, T>,
     params: AlphaParams,
     /// Formed in `T` by `prepare`: the predictors' `(1 - af) h`, `(1 - af) h^2 cxa`,
     /// `(1 - af) h cva`; the updates' `h`, `h^2 (1/2 - beta)`, `h (1 - gamma)`, `h^2 beta`,
@@ -319,7 +319,7 @@ impl<E: Equation, T: Real> GeneralizedAlpha<E, T> {
         let one = T::one();
         let k = one / (one - am);
         let (cx, cv) = ((one - af) * b * k, (one - af) * g * k);
-        let solver = StageSolver::new(
+        let solver = OneStage::new(
             eq,
             1,
             vec![cx.to_f64()],
@@ -385,16 +385,17 @@ impl<E: Equation, T: Real> Stepper<E, T> for GeneralizedAlpha<E, T> {
         z: &mut Self::State,
         counts: &mut Counts,
     ) -> Result<(), StepError> {
-        let n = self.solver.nx;
+        let n = eq.nx();
         let [fh, fh2x, fhv, ht, h2b0, hg0, h2b, hg, c, _] = self.c;
         let (x, rest) = z.as_mut().split_at_mut(n);
         let (v, a) = rest.split_at_mut(n);
+        let (px, pv) = self.solver.predictors_mut(0, n, n);
         for i in 0..n {
-            self.solver.px[i] = x[i] + fh * v[i] + fh2x * a[i];
-            self.solver.pv[i] = v[i] + fhv * a[i];
+            px[i] = x[i] + fh * v[i] + fh2x * a[i];
+            pv[i] = v[i] + fhv * a[i];
         }
         self.solver.solve(eq, t, counts)?;
-        let w = self.solver.w(0);
+        let w = self.solver.w(0, n);
         for i in 0..n {
             let a1 = w[i] + c * (w[i] - a[i]);
             x[i] += ht * v[i] + h2b0 * a[i] + h2b * a1;

@@ -25,7 +25,7 @@
 //! step from such a state is the starting step: a state probed for its map (from basis
 //! vectors, never started) is always stepped by BDF2 itself.
 
-use super::implicit::StageSolver;
+use super::implicit::OneStage;
 use super::{Counts, StepError, Stepper, write_xv};
 use crate::dim::Dim;
 use crate::equations::Equation;
@@ -34,9 +34,9 @@ use crate::real::Real;
 /// The BDF2 stepper (see the module documentation).
 pub struct Bdf2<E: Equation, T: Real> {
     /// BDF2's stage: `X = px + h^2 (4/9) W`, `V = pv + h (2/3) W`.
-    bdf: StageSolver<E, T>,
+    bdf: OneStage<E, T>,
     /// The trapezoidal starting step's stage: `X = px + h^2/4 W`, `V = pv + h/2 W`.
-    trap: Box<StageSolver<E, T>>,
+    trap: Box<OneStage<E, T>>,
     /// `a0` of the starting step.
     a0: Vec<T>,
     /// Formed in `T` by `prepare`: `2h/3`, `4h^2/9`, `1/3`, `h`, `h/2`, `h^2/4`.
@@ -47,9 +47,9 @@ impl<E: Equation, T: Real> Bdf2<E, T> {
     pub fn new(eq: &E) -> Self {
         let (two, three, four) = (T::from_f64(2.0), T::from_f64(3.0), T::from_f64(4.0));
         let (cx, cv) = (four / (three * three), two / three);
-        let bdf = StageSolver::new(eq, 1, vec![4.0 / 9.0], vec![2.0 / 3.0], vec![1.0])
+        let bdf = OneStage::new(eq, 1, vec![4.0 / 9.0], vec![2.0 / 3.0], vec![1.0])
             .with_coefficients(vec![cx], vec![cv]);
-        let trap = Box::new(StageSolver::new(eq, 1, vec![0.25], vec![0.5], vec![1.0]));
+        let trap = Box::new(OneStage::new(eq, 1, vec![0.25], vec![0.5], vec![1.0]));
         Bdf2 {
             bdf,
             trap,
@@ -67,24 +67,26 @@ impl<E: Equation, T: Real> Bdf2<E, T> {
         y: &mut [T],
         counts: &mut Counts,
     ) -> Result<(), StepError> {
-        let nx = self.trap.nx;
+        let nx = eq.nx();
         let [_, _, _, h, hh, h2q] = self.c;
         let (x, v) = y.split_at_mut(nx);
         eq.accel(t, x, v, &mut self.a0);
         counts.force_evals += 1;
         let trap = &mut *self.trap;
+        let nv = eq.nv();
+        let (px, pv) = trap.predictors_mut(0, nx, nv);
         for i in 0..nx {
-            trap.px[i] = x[i] + h * v[i] + h2q * self.a0[i];
+            px[i] = x[i] + h * v[i] + h2q * self.a0[i];
         }
-        for ((p, vi), ai) in trap.pv.iter_mut().zip(v.iter()).zip(&self.a0) {
+        for ((p, vi), ai) in pv.iter_mut().zip(v.iter()).zip(&self.a0) {
             *p = *vi + hh * *ai;
         }
         trap.solve(eq, t, counts)?;
-        let w = trap.w(0);
+        let (px, pv, w) = trap.stage(0, nx, nv);
         for i in 0..nx {
-            x[i] = trap.px[i] + h2q * w[i];
+            x[i] = px[i] + h2q * w[i];
         }
-        for ((vi, p), wi) in v.iter_mut().zip(&trap.pv).zip(w) {
+        for ((vi, p), wi) in v.iter_mut().zip(pv).zip(w) {
             *vi = *p + hh * *wi;
         }
         Ok(())
@@ -141,7 +143,7 @@ impl<E: Equation, T: Real> Stepper<E, T> for Bdf2<E, T> {
         z: &mut Vec<T>,
         counts: &mut Counts,
     ) -> Result<(), StepError> {
-        let (nx, nv) = (self.bdf.nx, self.a0.len());
+        let (nx, nv) = (eq.nx(), eq.nv());
         let n = nx + nv;
         let (y, old) = z.split_at_mut(n);
         if !old[0].is_finite() {
@@ -150,20 +152,21 @@ impl<E: Equation, T: Real> Stepper<E, T> for Bdf2<E, T> {
         }
         let [h23, h249, third, _, _, _] = self.c;
         let four = T::from_f64(4.0);
+        let (px, pv) = self.bdf.predictors_mut(0, nx, nv);
         for i in 0..nv {
-            self.bdf.pv[i] = (four * y[nx + i] - old[nx + i]) * third;
+            pv[i] = (four * y[nx + i] - old[nx + i]) * third;
         }
         for i in 0..nx {
-            self.bdf.px[i] = (four * y[i] - old[i]) * third + h23 * self.bdf.pv[i];
+            px[i] = (four * y[i] - old[i]) * third + h23 * pv[i];
         }
         self.bdf.solve(eq, t, counts)?;
         old.copy_from_slice(y);
-        let w = self.bdf.w(0);
+        let (px, pv, w) = self.bdf.stage(0, nx, nv);
         for i in 0..nx {
-            y[i] = self.bdf.px[i] + h249 * w[i];
+            y[i] = px[i] + h249 * w[i];
         }
         for i in 0..nv {
-            y[nx + i] = self.bdf.pv[i] + h23 * w[i];
+            y[nx + i] = pv[i] + h23 * w[i];
         }
         Ok(())
     }

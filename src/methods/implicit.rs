@@ -14,7 +14,7 @@
 //! tolerance. A first-order equation is the case with no position, and then the matrix is the
 //! familiar `I - h A (x) J` of implicit Runge-Kutta.
 
-use std::marker::PhantomData;
+use std::ops::IndexMut;
 
 use super::{Counts, StepError, Stepper, Tableau, axpy, start_with_acceleration};
 use crate::dim::Dim;
@@ -28,6 +28,55 @@ pub const NEWTON_TOL: f64 = 1e-10;
 /// Newton iterations allowed per step before the step reports non-convergence.
 pub const NEWTON_MAX_ITER: u32 = 50;
 
+/// How many stages a [`StageSolver`] holds, and in what: a count known at compile time keeps
+/// every per-stage quantity in an array (`[X; S]`), so that the stage loops unroll and, with the
+/// fixed-size blocks of a small equation, a step runs without a run-time length; a count known
+/// only at run time (a user's tableau) keeps them in vectors. The arithmetic is the same code.
+pub(crate) trait Stages: Send + Sync + 'static {
+    type Of<X: Clone + Send + Sync>: IndexMut<usize, Output = X> + AsMut<[X]> + Clone + Send + Sync;
+    /// `s` values, the i-th `f(i)`.
+    fn build<X: Clone + Send + Sync>(s: usize, f: impl FnMut(usize) -> X) -> Self::Of<X>;
+    /// The number of stages, given the one at run time (`S` itself for a fixed count).
+    fn count(s: usize) -> usize;
+}
+
+/// `S` stages, known at compile time.
+pub(crate) struct Count<const S: usize>;
+
+impl<const S: usize> Stages for Count<S> {
+    type Of<X: Clone + Send + Sync> = [X; S];
+    fn build<X: Clone + Send + Sync>(s: usize, f: impl FnMut(usize) -> X) -> [X; S] {
+        assert_eq!(s, S, "a stage solver of {S} stages built for {s}");
+        std::array::from_fn(f)
+    }
+    #[inline(always)]
+    fn count(_: usize) -> usize {
+        S
+    }
+}
+
+/// A number of stages known at run time.
+pub(crate) struct AnyCount;
+
+impl Stages for AnyCount {
+    type Of<X: Clone + Send + Sync> = Vec<X>;
+    fn build<X: Clone + Send + Sync>(s: usize, f: impl FnMut(usize) -> X) -> Vec<X> {
+        (0..s).map(f).collect()
+    }
+    #[inline(always)]
+    fn count(s: usize) -> usize {
+        s
+    }
+}
+
+/// What stage i's arguments take from `W_j`: `(h^2 cx_ij, h cv_ij)`, each None where the
+/// coefficient is zero.
+type Term<T> = (Option<T>, Option<T>);
+
+/// One stage's vector: an array of the equation's state length for a fixed-size equation (of
+/// which the first `nx` or `nv` entries are used), a vector of exactly that length otherwise.
+type Block<E, T> = <<E as Equation>::Dim as Dim>::Buf<T>;
+
 /// Solves the stage equations described in the module documentation.
 ///
 /// When the coefficients are lower triangular (diagonally implicit methods, and the
@@ -36,13 +85,18 @@ pub const NEWTON_MAX_ITER: u32 = 50;
 /// diagonal is explicit. This is cheaper, and it keeps partial pivoting away from the large
 /// off-diagonal blocks that would otherwise cost digits at large steps. Other tableaux are
 /// solved as one coupled system of size s n.
-pub(crate) struct StageSolver<E: Equation, T: Real> {
+///
+/// `C` says how many stages there are ([`Stages`]): the Newmark family has one
+/// ([`OneStage`]), the built-in Runge-Kutta tableaux one to three, all known at compile time;
+/// with the equation's fixed-size blocks and its fixed-size factor (`SmallFactor`), the stage
+/// solve of a test equation has no run-time size in it.
+pub(crate) struct StageSolver<E: Equation, T: Real, C: Stages = AnyCount> {
     s: usize,
-    pub(super) nx: usize,
-    nv: usize,
+    /// `cx` and `cv` as given, s x s row-major: which coefficients are zero, and (without
+    /// [`StageSolver::with_coefficients`]) their values.
     cx: Vec<f64>,
     cv: Vec<f64>,
-    ct: Vec<f64>,
+    ct: C::Of<f64>,
     /// `cx` and `cv` in the number type, where a method forms them there
     /// ([`StageSolver::with_coefficients`]).
     cx_t: Option<(Vec<T>, Vec<T>)>,
@@ -50,26 +104,45 @@ pub(crate) struct StageSolver<E: Equation, T: Real> {
     /// map of exactly this step (products rounded in f64 would perturb the method).
     hcx: Vec<T>,
     hcv: Vec<T>,
+    /// Row i, column j: `(h^2 cx_ij, h cv_ij)`, each None where the coefficient is zero (the
+    /// terms that stage i's arguments take from `W_j`).
+    terms: C::Of<C::Of<Term<T>>>,
+    /// Whether stage i of a triangular system is explicit (zero diagonal coefficients).
+    explicit: C::Of<bool>,
     h: f64,
     linear: bool,
     triangular: bool,
-    /// Predictors, filled by the stepper before `solve`.
-    pub px: Vec<T>,
-    pub pv: Vec<T>,
-    xs: Vec<T>,
-    vs: Vec<T>,
+    /// Predictors, filled by the stepper before `solve` ([`StageSolver::predictors_mut`]).
+    px: C::Of<Block<E, T>>,
+    pv: C::Of<Block<E, T>>,
+    xs: C::Of<Block<E, T>>,
+    vs: C::Of<Block<E, T>>,
     /// The stage accelerations: the solution after `solve`, the warm start before it.
-    pub w: Vec<T>,
-    r: Vec<T>,
+    w: C::Of<Block<E, T>>,
+    r: C::Of<Block<E, T>>,
     /// One factor for the coupled system, or one per implicit stage when triangular.
     factors: Vec<E::Factor<T>>,
-    _e: PhantomData<fn() -> E>,
+    /// The coupled system's stage arguments and residual stacked by stage, as its factor takes
+    /// them (empty when triangular).
+    stack_x: Vec<T>,
+    stack_v: Vec<T>,
+    stack_r: Vec<T>,
 }
 
-impl<E: Equation, T: Real> StageSolver<E, T> {
+/// The stage solver of the one-stage schemes (Newmark, generalized-alpha, BDF2, the implicit
+/// compromise).
+pub(crate) type OneStage<E, T> = StageSolver<E, T, Count<1>>;
+
+/// The largest entry of `v` in absolute value (0 for none; NaN entries are passed over, as
+/// `f64::max` does, in any order).
+fn amax<T: Real>(v: &[T]) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.to_f64().abs()))
+}
+
+impl<E: Equation, T: Real, C: Stages> StageSolver<E, T, C> {
     /// `cx` and `cv` are s x s row-major; `ct` the stage time fractions.
     pub fn new(eq: &E, s: usize, cx: Vec<f64>, cv: Vec<f64>, ct: Vec<f64>) -> Self {
-        let (nx, nv) = (eq.nx(), eq.nv());
+        let (dim, nx, nv) = (eq.dim(), eq.nx(), eq.nv());
         let triangular =
             (0..s).all(|i| (i + 1..s).all(|j| cx[i * s + j] == 0.0 && cv[i * s + j] == 0.0));
         let factors = if triangular {
@@ -77,27 +150,33 @@ impl<E: Equation, T: Real> StageSolver<E, T> {
         } else {
             vec![eq.new_factor(s)]
         };
+        let coupled = if triangular { 0 } else { s };
+        let blocks = |n: usize| C::build(s, |_| dim.block::<T>(n));
         StageSolver {
             s,
-            nx,
-            nv,
+            ct: C::build(s, |i| ct[i]),
+            terms: C::build(s, |_| C::build(s, |_| (None, None))),
+            explicit: C::build(s, |i| {
+                triangular && cx[i * s + i] == 0.0 && cv[i * s + i] == 0.0
+            }),
             hcx: vec![T::zero(); s * s],
             hcv: vec![T::zero(); s * s],
             cx,
             cv,
-            ct,
             cx_t: None,
             h: 0.0,
             linear: false,
             triangular,
-            px: vec![T::zero(); s * nx],
-            pv: vec![T::zero(); s * nv],
-            xs: vec![T::zero(); s * nx],
-            vs: vec![T::zero(); s * nv],
-            w: vec![T::zero(); s * nv],
-            r: vec![T::zero(); s * nv],
+            px: blocks(nx),
+            pv: blocks(nv),
+            xs: blocks(nx),
+            vs: blocks(nv),
+            w: blocks(nv),
+            r: blocks(nv),
             factors,
-            _e: PhantomData,
+            stack_x: vec![T::zero(); coupled * nx],
+            stack_v: vec![T::zero(); coupled * nv],
+            stack_r: vec![T::zero(); coupled * nv],
         }
     }
 
@@ -107,12 +186,6 @@ impl<E: Equation, T: Real> StageSolver<E, T> {
     pub fn with_coefficients(mut self, cx: Vec<T>, cv: Vec<T>) -> Self {
         self.cx_t = Some((cx, cv));
         self
-    }
-
-    /// Whether stage i of a triangular system is explicit (zero diagonal coefficients).
-    fn explicit_stage(&self, i: usize) -> bool {
-        let ii = i * self.s + i;
-        self.triangular && self.cx[ii] == 0.0 && self.cv[ii] == 0.0
     }
 
     /// The diagonal coefficients of stage i, as 1 x 1 arrays for a per-stage factor.
@@ -139,14 +212,26 @@ impl<E: Equation, T: Real> StageSolver<E, T> {
                 *hc = ht * T::from_f64(*c);
             }
         }
+        let s = self.s;
+        for i in 0..s {
+            for j in 0..s {
+                let ij = i * s + j;
+                self.terms[i][j] = (
+                    (self.cx[ij] != 0.0).then_some(self.hcx[ij]),
+                    (self.cv[ij] != 0.0).then_some(self.hcv[ij]),
+                );
+            }
+        }
         self.linear = eq.is_linear();
-        self.w.fill(T::zero());
+        for w in self.w.as_mut() {
+            w.as_mut().fill(T::zero());
+        }
         if self.linear {
             // The Jacobian of an affine force is the same everywhere: factor every matrix now.
             counts.jacobian_evals += 1;
             if self.triangular {
                 for i in 0..self.s {
-                    if !self.explicit_stage(i) {
+                    if !self.explicit[i] {
                         let (cx, cv) = self.stage_coefficients(i);
                         eq.factor(&mut self.factors[i], &cx, &cv, None)?;
                         counts.factorizations += 1;
@@ -162,62 +247,83 @@ impl<E: Equation, T: Real> StageSolver<E, T> {
 
     /// Stage arguments `X_i = px_i + h^2 sum_j Cx_ij W_j`, `V_i = pv_i + h sum_j Cv_ij W_j`,
     /// and the residual `r_i = M W_i - F(X_i, V_i)`.
+    #[inline(always)]
     fn residual(&mut self, eq: &E, t: f64, i: usize, counts: &mut Counts) {
-        let (s, nx, nv) = (self.s, self.nx, self.nv);
-        let xs = &mut self.xs[i * nx..(i + 1) * nx];
-        let vs = &mut self.vs[i * nv..(i + 1) * nv];
-        xs.copy_from_slice(&self.px[i * nx..(i + 1) * nx]);
-        vs.copy_from_slice(&self.pv[i * nv..(i + 1) * nv]);
+        let (s, nx, nv) = (C::count(self.s), eq.nx(), eq.nv());
+        let xs = &mut self.xs[i].as_mut()[..nx];
+        let vs = &mut self.vs[i].as_mut()[..nv];
+        xs.copy_from_slice(&self.px[i].as_ref()[..nx]);
+        vs.copy_from_slice(&self.pv[i].as_ref()[..nv]);
+        let terms = &self.terms[i];
         for j in 0..s {
-            let wj = &self.w[j * nv..(j + 1) * nv];
-            if nx > 0 && self.cx[i * s + j] != 0.0 {
-                axpy(self.hcx[i * s + j], wj, xs);
+            let wj = &self.w[j].as_ref()[..nv];
+            let (cx, cv) = terms[j];
+            if let Some(c) = cx.filter(|_| nx > 0) {
+                axpy(c, wj, xs);
             }
-            if self.cv[i * s + j] != 0.0 {
-                axpy(self.hcv[i * s + j], wj, vs);
+            if let Some(c) = cv {
+                axpy(c, wj, vs);
             }
         }
         eq.residual(
             t + self.ct[i] * self.h,
             xs,
             vs,
-            &self.w[i * nv..(i + 1) * nv],
-            &mut self.r[i * nv..(i + 1) * nv],
+            &self.w[i].as_ref()[..nv],
+            &mut self.r[i].as_mut()[..nv],
         );
         counts.force_evals += 1;
     }
 
     /// Solve for `w` from the predictors at time `t`.
+    #[inline]
     pub fn solve(&mut self, eq: &E, t: f64, counts: &mut Counts) -> Result<(), StepError> {
+        let (s, nx, nv) = (C::count(self.s), eq.nx(), eq.nv());
         if self.triangular {
-            for i in 0..self.s {
+            for i in 0..s {
                 self.solve_stage(eq, t, i, counts)?;
             }
             return Ok(());
         }
         for iter in 1..=NEWTON_MAX_ITER {
-            for i in 0..self.s {
+            for i in 0..s {
                 self.residual(eq, t, i, counts);
+                self.stack_r[i * nv..(i + 1) * nv].copy_from_slice(&self.r[i].as_ref()[..nv]);
             }
             counts.newton_iterations += 1;
             if !self.linear {
+                for i in 0..s {
+                    self.stack_x[i * nx..(i + 1) * nx].copy_from_slice(&self.xs[i].as_ref()[..nx]);
+                    self.stack_v[i * nv..(i + 1) * nv].copy_from_slice(&self.vs[i].as_ref()[..nv]);
+                }
                 eq.factor(
                     &mut self.factors[0],
                     &self.hcx,
                     &self.hcv,
-                    Some((&self.xs, &self.vs)),
+                    Some((&self.stack_x, &self.stack_v)),
                 )?;
                 counts.jacobian_evals += self.s as u64;
                 counts.factorizations += 1;
             }
-            if !self.factors[0].solve(&mut self.r) {
+            if !self.factors[0].solve(&mut self.stack_r) {
                 return Err(StepError::Singular);
             }
             counts.linear_solves += 1;
-            for (w, r) in self.w.iter_mut().zip(&self.r) {
-                *w -= *r;
+            for i in 0..s {
+                let dw = &self.stack_r[i * nv..(i + 1) * nv];
+                for (w, r) in self.w[i].as_mut()[..nv].iter_mut().zip(dw) {
+                    *w -= *r;
+                }
             }
-            if self.linear || self.converged(0, self.s * self.nv, iter)? {
+            if self.linear {
+                return Ok(());
+            }
+            let stages = 0..s;
+            let w = stages
+                .clone()
+                .fold(0.0f64, |m, i| m.max(amax(&self.w[i].as_ref()[..nv])));
+            let v = stages.fold(0.0f64, |m, i| m.max(amax(&self.vs[i].as_ref()[..nv])));
+            if self.converged(amax(&self.stack_r), w, v, iter)? {
                 return Ok(());
             }
         }
@@ -227,6 +333,7 @@ impl<E: Equation, T: Real> StageSolver<E, T> {
     }
 
     /// One stage of a triangular system: explicit, or Newton on its n x n block.
+    #[inline(always)]
     fn solve_stage(
         &mut self,
         eq: &E,
@@ -234,19 +341,19 @@ impl<E: Equation, T: Real> StageSolver<E, T> {
         i: usize,
         counts: &mut Counts,
     ) -> Result<(), StepError> {
-        let (nx, nv) = (self.nx, self.nv);
-        let range = i * nv..(i + 1) * nv;
-        if self.explicit_stage(i) {
+        let (nx, nv) = (eq.nx(), eq.nv());
+        if self.explicit[i] {
             // M W_i = F(X_i, V_i) with W_i absent from the arguments: with W_i = 0 the residual
             // is -F, and for M = I the stage is W_i = F (a system with a mass matrix solves
             // with its factor; see the system equations).
-            self.w[range.clone()].fill(T::zero());
+            self.w[i].as_mut()[..nv].fill(T::zero());
             self.residual(eq, t, i, counts);
-            if !eq.explicit_stage_solve(&mut self.r[range.clone()]) {
+            let r = &mut self.r[i].as_mut()[..nv];
+            if !eq.explicit_stage_solve(r) {
                 return Err(StepError::Singular);
             }
-            for k in range {
-                self.w[k] = -self.r[k];
+            for (w, r) in self.w[i].as_mut()[..nv].iter_mut().zip(r.iter()) {
+                *w = -*r;
             }
             return Ok(());
         }
@@ -255,23 +362,24 @@ impl<E: Equation, T: Real> StageSolver<E, T> {
             counts.newton_iterations += 1;
             if !self.linear {
                 let (cx, cv) = self.stage_coefficients(i);
-                let at = (
-                    &self.xs[i * nx..(i + 1) * nx],
-                    &self.vs[i * nv..(i + 1) * nv],
-                );
+                let at = (&self.xs[i].as_ref()[..nx], &self.vs[i].as_ref()[..nv]);
                 eq.factor(&mut self.factors[i], &cx, &cv, Some(at))?;
                 counts.jacobian_evals += 1;
                 counts.factorizations += 1;
             }
-            if !self.factors[i].solve(&mut self.r[range.clone()]) {
+            let r = &mut self.r[i].as_mut()[..nv];
+            if !self.factors[i].solve(r) {
                 return Err(StepError::Singular);
             }
             counts.linear_solves += 1;
-            for k in range.clone() {
-                let r = self.r[k];
-                self.w[k] -= r;
+            for (w, r) in self.w[i].as_mut()[..nv].iter_mut().zip(r.iter()) {
+                *w -= *r;
             }
-            if self.linear || self.converged(i * nv, nv, iter)? {
+            if self.linear {
+                return Ok(());
+            }
+            let (dw, w) = (amax(r), amax(&self.w[i].as_ref()[..nv]));
+            if self.converged(dw, w, amax(&self.vs[i].as_ref()[..nv]), iter)? {
                 return Ok(());
             }
         }
@@ -280,22 +388,42 @@ impl<E: Equation, T: Real> StageSolver<E, T> {
         })
     }
 
-    /// Newton's stopping test on the update held in `r[start..start + len]`: the change it
-    /// makes to the stage velocity, `h |dW|`, is below [`NEWTON_TOL`] times the size of the
-    /// stage velocity (`|V|` or `h |W|`), so the test is relative at every scale of v.
-    fn converged(&self, start: usize, len: usize, iter: u32) -> Result<bool, StepError> {
-        let amax = |v: &[T]| v.iter().fold(0.0f64, |m, x| m.max(x.to_f64().abs()));
-        let dw = self.h * amax(&self.r[start..start + len]);
-        let w = self.h * amax(&self.w[start..start + len]);
-        let v = amax(&self.vs[start..start + len]);
+    /// Newton's stopping test, given the largest entries of the update `dW`, of `W` and of the
+    /// stage velocity `V`: the change the update makes to the stage velocity, `h |dW|`, is
+    /// below [`NEWTON_TOL`] times the size of the stage velocity (`|V|` or `h |W|`), so the
+    /// test is relative at every scale of v.
+    fn converged(&self, dw: f64, w: f64, v: f64, iter: u32) -> Result<bool, StepError> {
+        let (dw, w) = (self.h * dw, self.h * w);
         if !(dw.is_finite() && w.is_finite()) {
             return Err(StepError::NoConvergence { iterations: iter });
         }
         Ok(dw <= NEWTON_TOL * v.max(w))
     }
 
-    pub fn w(&self, j: usize) -> &[T] {
-        &self.w[j * self.nv..(j + 1) * self.nv]
+    /// Stage i's predictors `px_i` (nx entries) and `pv_i` (nv), which the stepper fills before
+    /// [`StageSolver::solve`].
+    #[inline(always)]
+    pub fn predictors_mut(&mut self, i: usize, nx: usize, nv: usize) -> (&mut [T], &mut [T]) {
+        (
+            &mut self.px[i].as_mut()[..nx],
+            &mut self.pv[i].as_mut()[..nv],
+        )
+    }
+
+    /// Stage i's predictors and, after [`StageSolver::solve`], its acceleration `W_i`.
+    #[inline(always)]
+    pub fn stage(&self, i: usize, nx: usize, nv: usize) -> (&[T], &[T], &[T]) {
+        (
+            &self.px[i].as_ref()[..nx],
+            &self.pv[i].as_ref()[..nv],
+            &self.w[i].as_ref()[..nv],
+        )
+    }
+
+    /// Stage j's acceleration, of `nv` entries.
+    #[inline(always)]
+    pub fn w(&self, j: usize, nv: usize) -> &[T] {
+        &self.w[j].as_ref()[..nv]
     }
 }
 
@@ -306,22 +434,48 @@ impl<E: Equation, T: Real> StageSolver<E, T> {
 /// `V_i = v0 + h sum_j a_ij W_j` (`c'` the row sums of A): the position stages are eliminated
 /// and only the s velocity stages are solved for. The update is
 /// `x1 = x0 + h (sum b) v0 + h^2 sum_j (b^T A)_j W_j`, `v1 = v0 + h sum_i b_i W_i`.
-pub struct ImplicitRk<E: Equation, T: Real> {
-    solver: StageSolver<E, T>,
+///
+/// Tableaux of one, two and three stages (Backward Euler and the implicit midpoint rule, the
+/// trapezoidal rule, Bathe's) run with the stage count known at compile time; others with it
+/// known at run time. Both are the same code ([`Stages`]).
+pub struct ImplicitRk<E: Equation, T: Real>(RkStages<E, T>);
+
+enum RkStages<E: Equation, T: Real> {
+    One(Rk<E, T, Count<1>>),
+    Two(Rk<E, T, Count<2>>),
+    Three(Rk<E, T, Count<3>>),
+    /// Boxed: a stepper of this many stages is rare, and its vectors make it large.
+    Any(Box<Rk<E, T, AnyCount>>),
+}
+
+/// [`ImplicitRk`] with `C` stages.
+struct Rk<E: Equation, T: Real, C: Stages> {
+    solver: StageSolver<E, T, C>,
     s: usize,
     rowsum: Vec<f64>,
     b: Vec<f64>,
     bsum: f64,
     ba: Vec<f64>,
     /// `h c'_i`, `h b_i`, `h sum b`, `h^2 (b^T A)_j`, formed in `T` by `prepare`.
-    hrowsum: Vec<T>,
-    hb: Vec<T>,
+    hrowsum: C::Of<T>,
+    hb: C::Of<T>,
     hbsum: T,
-    h2ba: Vec<T>,
+    h2ba: C::Of<T>,
 }
 
 impl<E: Equation, T: Real> ImplicitRk<E, T> {
     pub fn new(t: &Tableau, eq: &E) -> Self {
+        ImplicitRk(match t.stages() {
+            1 => RkStages::One(Rk::new(t, eq)),
+            2 => RkStages::Two(Rk::new(t, eq)),
+            3 => RkStages::Three(Rk::new(t, eq)),
+            _ => RkStages::Any(Box::new(Rk::new(t, eq))),
+        })
+    }
+}
+
+impl<E: Equation, T: Real, C: Stages> Rk<E, T, C> {
+    fn new(t: &Tableau, eq: &E) -> Self {
         let s = t.stages();
         let a2: Vec<f64> = (0..s * s)
             .map(|ij| (0..s).map(|k| t.a(ij / s, k) * t.a(k, ij % s)).sum())
@@ -329,26 +483,18 @@ impl<E: Equation, T: Real> ImplicitRk<E, T> {
         let ba = (0..s)
             .map(|j| (0..s).map(|i| t.b[i] * t.a(i, j)).sum())
             .collect();
-        ImplicitRk {
+        Rk {
             solver: StageSolver::new(eq, s, a2, t.a.clone(), t.c.clone()),
             s,
             rowsum: (0..s).map(|i| (0..s).map(|j| t.a(i, j)).sum()).collect(),
             bsum: t.b.iter().sum(),
             b: t.b.clone(),
             ba,
-            hrowsum: vec![T::zero(); s],
-            hb: vec![T::zero(); s],
+            hrowsum: C::build(s, |_| T::zero()),
+            hb: C::build(s, |_| T::zero()),
             hbsum: T::zero(),
-            h2ba: vec![T::zero(); s],
+            h2ba: C::build(s, |_| T::zero()),
         }
-    }
-}
-
-impl<E: Equation, T: Real> Stepper<E, T> for ImplicitRk<E, T> {
-    type State = <E::Dim as Dim>::Buf<T>;
-
-    fn new_state(&self, eq: &E) -> Self::State {
-        eq.dim().zeros()
     }
 
     fn prepare(&mut self, eq: &E, h: f64, counts: &mut Counts) -> Result<(), StepError> {
@@ -362,6 +508,46 @@ impl<E: Equation, T: Real> Stepper<E, T> for ImplicitRk<E, T> {
         self.solver.prepare(eq, h, counts)
     }
 
+    #[inline(always)]
+    fn step(&mut self, eq: &E, t: f64, z: &mut [T], counts: &mut Counts) -> Result<(), StepError> {
+        let (s, nx, nv) = (C::count(self.s), eq.nx(), eq.nv());
+        let (x, v) = z.split_at_mut(nx);
+        for i in 0..s {
+            let (px, pv) = self.solver.predictors_mut(i, nx, nv);
+            px.copy_from_slice(x);
+            axpy(self.hrowsum[i], &v[..nx], px);
+            pv.copy_from_slice(v);
+        }
+        self.solver.solve(eq, t, counts)?;
+        if nx > 0 {
+            axpy(self.hbsum, &v[..nx], x);
+            for j in 0..s {
+                axpy(self.h2ba[j], self.solver.w(j, nv), x);
+            }
+        }
+        for i in 0..s {
+            axpy(self.hb[i], self.solver.w(i, nv), v);
+        }
+        Ok(())
+    }
+}
+
+impl<E: Equation, T: Real> Stepper<E, T> for ImplicitRk<E, T> {
+    type State = <E::Dim as Dim>::Buf<T>;
+
+    fn new_state(&self, eq: &E) -> Self::State {
+        eq.dim().zeros()
+    }
+
+    fn prepare(&mut self, eq: &E, h: f64, counts: &mut Counts) -> Result<(), StepError> {
+        match &mut self.0 {
+            RkStages::One(rk) => rk.prepare(eq, h, counts),
+            RkStages::Two(rk) => rk.prepare(eq, h, counts),
+            RkStages::Three(rk) => rk.prepare(eq, h, counts),
+            RkStages::Any(rk) => rk.prepare(eq, h, counts),
+        }
+    }
+
     #[inline]
     fn step(
         &mut self,
@@ -370,25 +556,13 @@ impl<E: Equation, T: Real> Stepper<E, T> for ImplicitRk<E, T> {
         z: &mut Self::State,
         counts: &mut Counts,
     ) -> Result<(), StepError> {
-        let (nx, nv) = (self.solver.nx, self.solver.nv);
-        let (x, v) = z.as_mut().split_at_mut(nx);
-        for i in 0..self.s {
-            let px = &mut self.solver.px[i * nx..(i + 1) * nx];
-            px.copy_from_slice(x);
-            axpy(self.hrowsum[i], &v[..nx], px);
-            self.solver.pv[i * nv..(i + 1) * nv].copy_from_slice(v);
+        let z = z.as_mut();
+        match &mut self.0 {
+            RkStages::One(rk) => rk.step(eq, t, z, counts),
+            RkStages::Two(rk) => rk.step(eq, t, z, counts),
+            RkStages::Three(rk) => rk.step(eq, t, z, counts),
+            RkStages::Any(rk) => rk.step(eq, t, z, counts),
         }
-        self.solver.solve(eq, t, counts)?;
-        if nx > 0 {
-            axpy(self.hbsum, &v[..nx], x);
-            for j in 0..self.s {
-                axpy(self.h2ba[j], self.solver.w(j), x);
-            }
-        }
-        for i in 0..self.s {
-            axpy(self.hb[i], self.solver.w(i), v);
-        }
-        Ok(())
     }
 }
 
@@ -398,7 +572,7 @@ impl<E: Equation, T: Real> Stepper<E, T> for ImplicitRk<E, T> {
 /// acceleration of the rest ([`Stepper::cached`]). beta = 1/4, gamma = 1/2 is the average
 /// acceleration (trapezoidal) rule; beta = 0, gamma = 1/2 the central difference.
 pub struct Newmark<E: Equation, T: Real> {
-    solver: StageSolver<E, T>,
+    solver: OneStage<E, T>,
     beta: f64,
     gamma: f64,
     /// `h`, `h^2 (1/2 - beta)`, `h (1 - gamma)`, `h^2 beta`, `h gamma`, formed in `T`.
@@ -408,7 +582,7 @@ pub struct Newmark<E: Equation, T: Real> {
 impl<E: Equation, T: Real> Newmark<E, T> {
     pub fn new(beta: f64, gamma: f64, eq: &E) -> Self {
         Newmark {
-            solver: StageSolver::new(eq, 1, vec![beta], vec![gamma], vec![1.0]),
+            solver: OneStage::new(eq, 1, vec![beta], vec![gamma], vec![1.0]),
             beta,
             gamma,
             c: [T::zero(); 5],
@@ -464,19 +638,20 @@ impl<E: Equation, T: Real> Stepper<E, T> for Newmark<E, T> {
         z: &mut Self::State,
         counts: &mut Counts,
     ) -> Result<(), StepError> {
-        let n = self.solver.nx;
+        let n = eq.nx();
         let [ht, h2b, hg, bb, gg] = self.c;
         let (x, rest) = z.as_mut().split_at_mut(n);
         let (v, a) = rest.split_at_mut(n);
+        let (px, pv) = self.solver.predictors_mut(0, n, n);
         for i in 0..n {
-            self.solver.px[i] = x[i] + ht * v[i] + h2b * a[i];
-            self.solver.pv[i] = v[i] + hg * a[i];
+            px[i] = x[i] + ht * v[i] + h2b * a[i];
+            pv[i] = v[i] + hg * a[i];
         }
         self.solver.solve(eq, t, counts)?;
-        let w = self.solver.w(0);
+        let (px, pv, w) = self.solver.stage(0, n, n);
         for i in 0..n {
-            x[i] = self.solver.px[i] + bb * w[i];
-            v[i] = self.solver.pv[i] + gg * w[i];
+            x[i] = px[i] + bb * w[i];
+            v[i] = pv[i] + gg * w[i];
             a[i] = w[i];
         }
         Ok(())
@@ -488,7 +663,7 @@ impl<E: Equation, T: Real> Stepper<E, T> for Newmark<E, T> {
 /// `v1 = v0 + h a((x0 + x1)/2, v1, t + h/2)`. With `W = (v1 - v0)/h` the stage is
 /// `W = a(x0 + h/2 v0 + h^2/4 W, v0 + h W)`.
 pub struct ImplicitCompromise<E: Equation, T: Real> {
-    solver: StageSolver<E, T>,
+    solver: OneStage<E, T>,
     /// `h/2`, `h`, `h^2/2`, formed in `T`.
     c: [T; 3],
 }
@@ -496,7 +671,7 @@ pub struct ImplicitCompromise<E: Equation, T: Real> {
 impl<E: Equation, T: Real> ImplicitCompromise<E, T> {
     pub fn new(eq: &E) -> Self {
         ImplicitCompromise {
-            solver: StageSolver::new(eq, 1, vec![0.25], vec![1.0], vec![0.5]),
+            solver: OneStage::new(eq, 1, vec![0.25], vec![1.0], vec![0.5]),
             c: [T::zero(); 3],
         }
     }
@@ -523,15 +698,16 @@ impl<E: Equation, T: Real> Stepper<E, T> for ImplicitCompromise<E, T> {
         z: &mut Self::State,
         counts: &mut Counts,
     ) -> Result<(), StepError> {
-        let n = self.solver.nx;
+        let n = eq.nx();
         let [hh, ht, h2] = self.c;
         let (x, v) = z.as_mut().split_at_mut(n);
+        let (px, pv) = self.solver.predictors_mut(0, n, n);
         for i in 0..n {
-            self.solver.px[i] = x[i] + hh * v[i];
-            self.solver.pv[i] = v[i];
+            px[i] = x[i] + hh * v[i];
+            pv[i] = v[i];
         }
         self.solver.solve(eq, t, counts)?;
-        let w = self.solver.w(0);
+        let w = self.solver.w(0, n);
         for i in 0..n {
             x[i] += ht * v[i] + h2 * w[i];
             v[i] += ht * w[i];

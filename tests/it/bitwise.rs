@@ -169,6 +169,136 @@ fn symplectic_euler_is_bitwise_the_plain_loop_and_not_the_fused_one() {
     }
 }
 
+/// The 1 x 1 Newton matrix of an implicit stage with coefficients `hcx = h^2 cx`,
+/// `hcv = h cv` (cs533d slide 18: `1 - hcv dF/dv - hcx dF/dx`, with `dF/dx = -K`,
+/// `dF/dv = -D`), written as teq assembles it, and its Cholesky factor `sqrt(m)`: a 1 x 1
+/// solve `r / l / l` (two divisions, not one by `m`).
+fn stage_root(c: &Case, hcx: f64, hcv: f64) -> f64 {
+    let m = -hcv * -c.d - hcx * -c.k + 1.0;
+    assert!(m > 0.0);
+    m.sqrt()
+}
+
+/// One Newton iteration of the stage `W = a(px + hcx W, pv + hcv W)` from the warm start
+/// `w` (the stage's value at the last step): exact for the linear oscillator.
+fn stage_newton(c: &Case, l: f64, (hcx, hcv): (f64, f64), (px, pv): (f64, f64), w: f64) -> f64 {
+    let (xs, vs) = (px + hcx * w, pv + hcv * w);
+    let r = w - accel(c, xs, vs);
+    w - r / l / l
+}
+
+/// An implicit Runge-Kutta tableau in teq's stage form (module doc of `methods::implicit`):
+/// `X_i = x + (h c'_i) v + sum_j (h^2 (A^2)_ij) W_j`, `V_i = v + sum_j (h a_ij) W_j`, stages in
+/// turn (a zero row is explicit: `W_i = a(X_i, V_i)`), then
+/// `x += (h sum b) v + sum_j (h^2 (b^T A)_j) W_j`, `v += sum_i (h b_i) W_i`. Written for the
+/// one- and two-stage tableaux whose entries and products are exact in binary.
+fn implicit_rk(c: &Case, a: &[&[f64]], b: &[f64]) -> (f64, f64) {
+    let (h, s) = (c.h, b.len());
+    let a2 = |i: usize, j: usize| (0..s).map(|k| a[i][k] * a[k][j]).sum::<f64>();
+    let rowsum: Vec<f64> = (0..s).map(|i| a[i].iter().sum()).collect();
+    let ba: Vec<f64> = (0..s)
+        .map(|j| (0..s).map(|i| b[i] * a[i][j]).sum())
+        .collect();
+    let bsum: f64 = b.iter().sum();
+    let hcx = |i: usize, j: usize| h * h * a2(i, j);
+    let hcv = |i: usize, j: usize| h * a[i][j];
+    let roots: Vec<f64> = (0..s)
+        .map(|i| stage_root(c, hcx(i, i), hcv(i, i)))
+        .collect();
+    let (mut x, mut v) = (c.x0, c.v0);
+    let mut w = vec![0.0; s];
+    for _ in 0..c.steps {
+        for i in 0..s {
+            let (mut xs, mut vs) = (x + h * rowsum[i] * v, v);
+            if a[i][i] == 0.0 {
+                for j in 0..s {
+                    if a2(i, j) != 0.0 {
+                        xs += hcx(i, j) * w[j];
+                    }
+                    if a[i][j] != 0.0 {
+                        vs += hcv(i, j) * w[j];
+                    }
+                }
+                w[i] = -(0.0 - accel(c, xs, vs));
+                continue;
+            }
+            for j in 0..i {
+                if a2(i, j) != 0.0 {
+                    xs += hcx(i, j) * w[j];
+                }
+                if a[i][j] != 0.0 {
+                    vs += hcv(i, j) * w[j];
+                }
+            }
+            w[i] = stage_newton(c, roots[i], (hcx(i, i), hcv(i, i)), (xs, vs), w[i]);
+        }
+        x += h * bsum * v;
+        for j in 0..s {
+            x += h * h * ba[j] * w[j];
+        }
+        for i in 0..s {
+            v += h * b[i] * w[i];
+        }
+    }
+    (x, v)
+}
+
+/// Newmark (beta, gamma) on the state `(x, v, a)`, `a` started from `a(x0, v0)`:
+/// `px = x + h v + h^2 (1/2 - beta) a`, `pv = v + h (1 - gamma) a`, the stage
+/// `W = a(px + h^2 beta W, pv + h gamma W)`, then `x = px + h^2 beta W`, `v = pv + h gamma W`,
+/// `a = W`.
+fn newmark(c: &Case, beta: f64, gamma: f64) -> (f64, f64) {
+    let h = c.h;
+    let (h2b, hg, bb, gg) = (
+        h * h * (0.5 - beta),
+        h * (1.0 - gamma),
+        h * h * beta,
+        h * gamma,
+    );
+    let l = stage_root(c, bb, gg);
+    let (mut x, mut v) = (c.x0, c.v0);
+    let mut a = accel(c, x, v);
+    let mut w = 0.0;
+    for _ in 0..c.steps {
+        let (px, pv) = (x + h * v + h2b * a, v + hg * a);
+        w = stage_newton(c, l, (bb, gg), (px, pv), w);
+        (x, v, a) = (px + bb * w, pv + gg * w, w);
+    }
+    (x, v)
+}
+
+/// The implicit stages as teq takes them on the oscillator: Backward Euler, the trapezoidal
+/// rule (two-stage Lobatto IIIA, its first stage explicit), the implicit midpoint rule and
+/// Newmark's average acceleration, each against the plain loop above. The stage solver keeps
+/// these sizes at compile time (a 1 x 1 factor, arrays of one or two stages); these bits hold
+/// it to the run-time path it replaced, operation for operation.
+#[test]
+fn implicit_stages_are_bitwise_the_plain_loops() {
+    let (one, half) = (&[1.0][..], &[0.5][..]);
+    for c in &CASES {
+        assert_eq!(
+            bits(teq("backward-euler", c)),
+            bits(implicit_rk(c, &[one], &[1.0])),
+            "backward-euler {c:?}"
+        );
+        assert_eq!(
+            bits(teq("trapezoidal", c)),
+            bits(implicit_rk(c, &[&[0.0, 0.0], &[0.5, 0.5]], &[0.5, 0.5])),
+            "trapezoidal {c:?}"
+        );
+        assert_eq!(
+            bits(teq("implicit-midpoint", c)),
+            bits(implicit_rk(c, &[half], &[1.0])),
+            "implicit-midpoint {c:?}"
+        );
+        assert_eq!(
+            bits(teq("newmark", c)),
+            bits(newmark(c, 0.25, 0.5)),
+            "newmark {c:?}"
+        );
+    }
+}
+
 /// The spring `K = 1` from `(1, 0)` as docs/perf/rk4.c computes it (gcc -O3 -march=native
 /// -ffp-contract=off): `rk4 1000000 1e-3` printed these bits, an implementation in another
 /// language and compiler.
