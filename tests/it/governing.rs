@@ -673,3 +673,25 @@ fn a_nilpotent_block_of_size_three_is_the_exact_flows_own() {
         }
     }
 }
+
+#[test]
+fn backward_euler_is_monotone_on_heavily_damped_modes() {
+    // Its map on a real negative eigenvalue is 1 / (1 - h lambda), in (0, 1) at every step.
+    // At s = 4.5e8 on d = 1e8 the unit basis's bound (the cancellation of terms of size
+    // (1 + s)(1 + s d) = 2e25) could not place the fast eigenvalue 2e-17 above 0, and it was
+    // called monotone only to there; the scaled bases measure their rounding and place it.
+    for d in [3.0, 1e3, 1e6, 1e8, 1e10, 1e14, 1e20] {
+        let p = Params {
+            k: Some(1.0),
+            d: Some(d),
+            ..Params::default()
+        };
+        let eq = AnyEquation::from_name("oscillator", &p).unwrap();
+        let be = method("backward-euler");
+        let l = Analyzer::new(&be, &eq)
+            .monotonicity(false, None)
+            .unwrap()
+            .unwrap();
+        assert_eq!(l.kind, LimitKind::Unconditional, "d = {d}: {l:?}");
+    }
+}
