@@ -695,3 +695,29 @@ fn backward_euler_is_monotone_on_heavily_damped_modes() {
         assert_eq!(l.kind, LimitKind::Unconditional, "d = {d}: {l:?}");
     }
 }
+
+#[test]
+fn a_limit_beyond_the_scan_is_said_to_be_so() {
+    // Newmark(0.1, 0.6) on d = 1e16: Hughes' limit 5e15 is a step of s d = 5e31, past the
+    // scan's end (s |lambda|_max = 1e30): the measured verdict cannot see it, and says so
+    // beside the closed form.
+    let p = Params {
+        k: Some(1.0),
+        d: Some(1e16),
+        ..Params::default()
+    };
+    let eq = AnyEquation::from_name("oscillator", &p).unwrap();
+    let nm = method("newmark(beta=0.1,gamma=0.6)");
+    let l = Analyzer::new(&nm, &eq).stability(false).unwrap();
+    let want = hughes(0.1, 0.6, 1e16);
+    assert!(
+        (l.theory_scaled.unwrap() / want - 1.0).abs() < 1e-12,
+        "{l:?}"
+    );
+    if l.kind == LimitKind::Unconditional {
+        let note = l.note.clone().unwrap_or_default();
+        assert!(note.contains("theory is conditional"), "{l:?}");
+    } else {
+        assert!((l.scaled.unwrap() / want - 1.0).abs() < 1e-8, "{l:?}");
+    }
+}

@@ -100,6 +100,19 @@ impl Analyzer<'_> {
         {
             notes.push(note);
         }
+        if p == Property::Stability
+            && m.kind == LimitKind::Unconditional
+            && let Some(Boundary::At(s)) = m.theory
+        {
+            // The scan ends where double-double cannot resolve a step (FAST_MAX): a limit
+            // beyond it (Newmark(0.1, 0.6) on a mode damped beyond d ~ 1e16) is not measured.
+            notes.push(format!(
+                "no growth measured up to the scan's end (dt |lambda|_max = {}), but theory \
+                 is conditional at scaled {}: the measured verdict cannot reach that step",
+                num::human(super::FAST_MAX),
+                num::human(s)
+            ));
+        }
         if let Some(reason) = &self.coupled {
             let how = if self.modal_exact {
                 "the Jacobian's eigenvalues decide this Runge-Kutta method exactly"
