@@ -232,7 +232,7 @@ pub fn mode_map_in<T: Real>(method: &Method, mode: &ModeKind, s: f64) -> Result<
                     && (m == 2 || m == 3)
                     && let ModeKind::Second { d, .. } = unit
                     && let Some(scaled) =
-                        scaled_map(e, &mut st, s, m, cached, unit.neutral(), d, true)
+                        scaled_map(e, &mut st, s, m, cached, unit.neutral(), d)
                 {
                     return Ok(Some(scaled));
                 }
@@ -319,7 +319,7 @@ const SCALINGS: [f64; 3] = [1.0, 1.37, 0.61];
 ///
 /// - growth is taken when each basis measures it beyond its own (relative) rounding and all
 ///   agree to 1e-9;
-/// - with `resolve`, a map each basis places (`tol` within [`RESOLVED`], no double root) is
+/// - otherwise a map each basis places (`tol` within [`RESOLVED`], no double root) is
 ///   taken, stable or not, when their excesses agree within the sum of their bounds:
 ///   the largest excess is the one returned. The unit basis of Newmark(0.1, 0.6) on a mode
 ///   damped at d = 1e5, at its limit s = 5e4, has entries from 3e-10 to 8e8, and its
@@ -336,7 +336,6 @@ fn scaled_map<E: Equation, T: Real, S: Stepper<E, T>>(
     cached: usize,
     neutral: bool,
     damping: f64,
-    resolve: bool,
 ) -> Option<ModeMap> {
     let mut maps = Vec::with_capacity(SCALINGS.len());
     let mut probes: Vec<(Vec<T>, Vec<T>)> = Vec::with_capacity(SCALINGS.len());
@@ -370,9 +369,6 @@ fn scaled_map<E: Equation, T: Real, S: Stepper<E, T>>(
     });
     if decisive && hi <= lo * (1.0 + 1e-9) {
         return Some(maps.swap_remove(0));
-    }
-    if !resolve {
-        return None;
     }
     // A double root is left to the unit basis: a pair on the unit circle whose split is at
     // the rounding (the trapezoidal rule's `e^{+-i(pi - 2/s)}` at s = 1e14) cannot be told
