@@ -212,6 +212,65 @@ mod analyses {
     }
 }
 
+/// The work estimates' unit in time: runs on the spring counted in estimated units
+/// (`run_work`), so that the throughput divan reports is units a second. RK4 and tableaux of
+/// many stages (a 40-stage DIRK, a coupled 12-stage, an explicit 40-stage), whose per-step
+/// combinations the estimate charges by their nonzero coefficients.
+mod units {
+    use super::*;
+    use teq::analysis::budget::run_work;
+
+    const UNIT_STEPS: u64 = 20_000;
+
+    /// A tableau file of `s` stages, as in tests/calibrate.rs.
+    fn tableau(kind: &str, s: usize) -> Method {
+        let entry = |i: usize, j: usize| match kind {
+            "dirk" if j < i => 0.1 / s as f64,
+            "dirk" | "coupled" if j == i => 0.5,
+            "coupled" => 0.05 / s as f64 * ((i * 7 + j * 3) % 5) as f64,
+            "explicit" if j < i => 1.0 / s as f64,
+            _ => 0.0,
+        };
+        let rows: Vec<String> = (0..s)
+            .map(|i| {
+                let r: Vec<String> = (0..s).map(|j| format!("{:?}", entry(i, j))).collect();
+                format!("[{}]", r.join(", "))
+            })
+            .collect();
+        let b = vec![format!("{:?}", 1.0 / s as f64); s].join(", ");
+        let c = vec!["0.5"; s].join(", ");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join(format!("{kind}{s}.toml"));
+        let text = format!(
+            "name = \"{kind}{s}\"\na = [{}]\nb = [{b}]\nc = [{c}]\n",
+            rows.join(",\n")
+        );
+        std::fs::write(&path, text).unwrap();
+        method(&format!("tableau:{}", path.display()))
+    }
+
+    #[divan::bench(args = ["rk4", "dirk40", "coupled12", "explicit40"], sample_count = 10)]
+    fn spring_units(bencher: divan::Bencher, name: &str) {
+        let eq = spring();
+        let m = match name {
+            "dirk40" => tableau("dirk", 40),
+            "coupled12" => tableau("coupled", 12),
+            "explicit40" => tableau("explicit", 40),
+            other => method(other),
+        };
+        let plan = RunPlan::new(H, UNIT_STEPS);
+        let units = run_work(&m, &eq, UNIT_STEPS) as u64;
+        bencher
+            .counter(divan::counter::ItemsCount::new(units))
+            .bench(|| {
+                with_equation!(&eq, e => {
+                    let s = m.stepper::<_, f64>(e).unwrap();
+                    with_stepper!(s, s => black_box(integrate(e, &mut s, &plan).error_x))
+                })
+            });
+    }
+}
+
 mod sparse {
     use super::*;
     use teq::input::MatrixData;

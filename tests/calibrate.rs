@@ -259,3 +259,92 @@ fn a_sparse_grid_is_charged_by_its_factor() {
     // Charged at least the factor's own solve (its lower triangle, 3e4 entries, twice a step).
     assert!(estimate > 1000.0 * 2.0 * 3e4, "{estimate:e}");
 }
+
+/// A tableau file of `s` stages in a temporary folder: `kind` "dirk" (lower triangular, 1/2 on
+/// the diagonal), "coupled" (a full `A`) or "explicit" (strictly lower); every stage weighted
+/// alike.
+fn big_tableau(dir: &std::path::Path, kind: &str, s: usize) -> Method {
+    let a: Vec<String> = (0..s)
+        .map(|i| {
+            let row: Vec<String> = (0..s)
+                .map(|j| {
+                    let x = match kind {
+                        "dirk" if j < i => 0.1 / s as f64,
+                        "dirk" if j == i => 0.5,
+                        "coupled" if j == i => 0.5,
+                        "coupled" => 0.05 / s as f64 * ((i * 7 + j * 3) % 5) as f64,
+                        "explicit" if j < i => 1.0 / s as f64,
+                        _ => 0.0,
+                    };
+                    format!("{x:?}")
+                })
+                .collect();
+            format!("[{}]", row.join(", "))
+        })
+        .collect();
+    let b = vec![format!("{:?}", 1.0 / s as f64); s].join(", ");
+    let c = vec!["0.5"; s].join(", ");
+    let path = dir.join(format!("{kind}{s}.toml"));
+    let text = format!(
+        "name = \"{kind}{s}\"\na = [{}]\nb = [{b}]\nc = [{c}]\n",
+        a.join(",\n")
+    );
+    std::fs::write(&path, text).unwrap();
+    method(&format!("tableau:{}", path.display()))
+}
+
+/// Tableaux of many stages, whose stage combinations (`s^2` of them a step) outweigh their
+/// evaluations and solves: the run estimates, and `teq limits` on a spring, within 3x of the
+/// counted work. Charged `s^2 / 2` a step where a lower-triangular implicit tableau forms a
+/// term of each nonzero of `A` and of `A^2`, the 40-stage DIRK's estimate was 0.4x the work.
+#[test]
+fn tableaux_of_many_stages_are_estimated_within_3x() {
+    let _turn = COUNT.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let methods = [
+        big_tableau(dir.path(), "dirk", 40),
+        big_tableau(dir.path(), "coupled", 12),
+        big_tableau(dir.path(), "explicit", 40),
+    ];
+    let spring = AnyEquation::from_name("spring", &Params::default()).unwrap();
+    let drag = AnyEquation::from_name("drag", &Params::default()).unwrap();
+    let chain = system(5, Some((0.1, 0.01)));
+    let mut report = Vec::new();
+    for m in &methods {
+        for (what, eq) in [
+            ("spring", &spring),
+            ("drag", &drag),
+            ("5-mass chain", &chain),
+        ] {
+            let before = counted();
+            teq::analysis::run::run(m, eq, &teq::analysis::run::RunPlan::new(1e-2, 200)).unwrap();
+            let done = counted() - before;
+            let estimate = run_work(m, eq, 200);
+            report.push(format!(
+                "200 steps of {} on {what}: estimate {estimate:.3e}, counted {done:.3e}, ratio {:.2}",
+                m.name,
+                estimate / done
+            ));
+        }
+        let before = counted();
+        let opts = LimitOptions {
+            damping_dt: None,
+            damping_tol: 0.01,
+            simulate: true,
+        };
+        limits(std::slice::from_ref(m), &spring, &opts).unwrap();
+        let done = counted() - before;
+        let estimate = limits_work(m, &spring, true);
+        report.push(format!(
+            "limits {} on spring: estimate {estimate:.3e}, counted {done:.3e}, ratio {:.2}",
+            m.name,
+            estimate / done
+        ));
+    }
+    let text = report.join("\n");
+    eprintln!("{text}");
+    for line in &report {
+        let ratio: f64 = line.rsplit(' ').next().unwrap().parse().unwrap();
+        assert!((1.0 / 3.0..=3.0).contains(&ratio), "{line}\n{text}");
+    }
+}

@@ -229,7 +229,8 @@ pub fn sample_stride(steps: u64, dt: f64, wanted: u64, own: f64, work: impl Fn(f
 
 /// Estimated work of `steps` steps of `method` on `eq`.
 ///
-/// An explicit `s`-stage step is `s` evaluations plus `s^2 / 2` stage combinations. An
+/// An explicit `s`-stage step is `s` evaluations plus `s^2 / 2` stage combinations
+/// ([`combinations`]; an implicit tableau's are those of its nonzero coefficients). An
 /// implicit one adds its solves: one of each one-stage matrix with a nonzero diagonal for a
 /// lower-triangular tableau (one for Newmark and the alpha family), one of the coupled
 /// `s n x s n` matrix otherwise; each matrix is factored once a run (a multistep method's
@@ -240,10 +241,25 @@ pub fn run_work(method: &Method, eq: &AnyEquation, steps: u64) -> f64 {
     steps as f64 * per_step + per_run
 }
 
+/// Vector combinations (`y += c x`, of the state's length) a step of `method` forms. An
+/// implicit tableau's stage arguments take one term of each nonzero of `A` (velocities) and of
+/// `A^2` (positions), plus a predictor and two update terms a stage; an explicit `s`-stage step
+/// at most `s^2 / 2` (its strictly lower `A` and `b`), as the other schemes are charged.
+fn combinations(method: &Method) -> f64 {
+    let s = method.force_evals_per_step() as f64;
+    match method.tableau() {
+        Some(t) if method.is_implicit() => {
+            let nnz = |m: &[f64]| m.iter().filter(|c| **c != 0.0).count() as f64;
+            nnz(&t.a) + nnz(t.a_squared()) + 3.0 * s
+        }
+        _ => 0.5 * s * s,
+    }
+}
+
 /// Work per step and per run (see [`run_work`]) with the unit costs `u`.
 fn step_work(method: &Method, u: &Units, linear: bool) -> (f64, f64) {
     let s = method.force_evals_per_step() as f64;
-    let mut per_step = s * u.eval + 0.5 * s * s * u.n;
+    let mut per_step = s * u.eval + combinations(method) * u.n;
     let mut per_run = RUN_OVERHEAD + method.start_force_evals() as f64 * u.eval;
     let st = stages(method);
     let (solve, factor) = solve_factor(st, u);
@@ -424,8 +440,11 @@ pub fn count_run(method: &Method, eq: &AnyEquation, steps: u64, c: &crate::metho
     let u = units(eq);
     let s = method.force_evals_per_step() as f64;
     let (per_solve, factor) = solve_factor(stages(method), &u);
+    // A step's combinations are formed with its stages' evaluations: once a step, or at every
+    // Newton iteration of a nonlinear equation.
+    let rounds = (c.force_evals as f64 / s).max(steps as f64);
     let work = c.force_evals as f64 * u.eval
-        + steps as f64 * 0.5 * s * s * u.n
+        + rounds * combinations(method) * u.n
         + c.linear_solves as f64 * per_solve
         + c.factorizations as f64 * factor
         + RUN_OVERHEAD;

@@ -4,7 +4,7 @@
 use std::marker::PhantomData;
 
 use super::tableau::ConstTableau;
-use super::{Counts, StepError, Stepper, Tableau, axpy};
+use super::{Counts, StepError, Stepper, Tableau, axpy, combine};
 use crate::dim::Dim;
 use crate::equations::Equation;
 use crate::real::Real;
@@ -194,9 +194,7 @@ impl<E: Equation, T: Real> Stepper<E, T> for ExplicitRk<E, T> {
         for i in 0..self.s {
             self.y.copy_from_slice(z);
             let (done, rest) = self.k.split_at_mut(i);
-            for &(j, ha) in &self.hrows[i] {
-                axpy(ha, &done[j], &mut self.y);
-            }
+            combine(&mut self.y, &self.hrows[i], done);
             derivative(eq, t + self.c[i] * self.h, &self.y, &mut rest[0]);
         }
         counts.force_evals += self.s as u64;

@@ -16,7 +16,7 @@
 
 use std::ops::IndexMut;
 
-use super::{Counts, StepError, Stepper, Tableau, axpy, start_with_acceleration};
+use super::{Counts, StepError, Stepper, Tableau, axpy, combine, start_with_acceleration};
 use crate::dim::Dim;
 use crate::equations::Equation;
 use crate::linalg::StageFactor;
@@ -33,11 +33,20 @@ pub const NEWTON_MAX_ITER: u32 = 50;
 /// fixed-size blocks of a small equation, a step runs without a run-time length; a count known
 /// only at run time (a user's tableau) keeps them in vectors. The arithmetic is the same code.
 pub(crate) trait Stages: Send + Sync + 'static {
-    type Of<X: Clone + Send + Sync>: IndexMut<usize, Output = X> + AsMut<[X]> + Clone + Send + Sync;
+    type Of<X: Clone + Send + Sync>: IndexMut<usize, Output = X>
+        + AsMut<[X]>
+        + AsRef<[X]>
+        + Clone
+        + Send
+        + Sync;
     /// `s` values, the i-th `f(i)`.
     fn build<X: Clone + Send + Sync>(s: usize, f: impl FnMut(usize) -> X) -> Self::Of<X>;
     /// The number of stages, given the one at run time (`S` itself for a fixed count).
     fn count(s: usize) -> usize;
+    /// Whether the count is known at compile time: the stage residual then loops over every
+    /// `(i, j)` (the loop unrolls, and the zero coefficients are branches the compiler sees);
+    /// otherwise over the nonzero coefficients of each row only.
+    const FIXED: bool;
 }
 
 /// `S` stages, known at compile time.
@@ -53,6 +62,7 @@ impl<const S: usize> Stages for Count<S> {
     fn count(_: usize) -> usize {
         S
     }
+    const FIXED: bool = true;
 }
 
 /// A number of stages known at run time.
@@ -67,6 +77,7 @@ impl Stages for AnyCount {
     fn count(s: usize) -> usize {
         s
     }
+    const FIXED: bool = false;
 }
 
 /// What stage i's arguments take from `W_j`: `(h^2 cx_ij, h cv_ij)`, each None where the
@@ -105,8 +116,13 @@ pub(crate) struct StageSolver<E: Equation, T: Real, C: Stages = AnyCount> {
     hcx: Vec<T>,
     hcv: Vec<T>,
     /// Row i, column j: `(h^2 cx_ij, h cv_ij)`, each None where the coefficient is zero (the
-    /// terms that stage i's arguments take from `W_j`).
+    /// terms that stage i's arguments take from `W_j`); for a fixed count ([`Stages::FIXED`]).
     terms: C::Of<C::Of<Term<T>>>,
+    /// Otherwise row i's nonzero terms only, `(j, h^2 cx_ij)` and `(j, h cv_ij)` in order of
+    /// `j`: the same sums in the same order, without visiting the zeros (a 50-stage
+    /// lower-triangular tableau has 1 225 of 2 500).
+    xrows: Vec<Vec<(usize, T)>>,
+    vrows: Vec<Vec<(usize, T)>>,
     /// Whether stage i of a triangular system is explicit (zero diagonal coefficients).
     explicit: C::Of<bool>,
     h: f64,
@@ -155,7 +171,12 @@ impl<E: Equation, T: Real, C: Stages> StageSolver<E, T, C> {
         StageSolver {
             s,
             ct: C::build(s, |i| ct[i]),
-            terms: C::build(s, |_| C::build(s, |_| (None, None))),
+            // A run-time count keeps its terms in `xrows` and `vrows`: rows of none here.
+            terms: C::build(s, |_| {
+                C::build(if C::FIXED { s } else { 0 }, |_| (None, None))
+            }),
+            xrows: Self::nonzero_rows(s, &cx, C::FIXED),
+            vrows: Self::nonzero_rows(s, &cv, C::FIXED),
             explicit: C::build(s, |i| {
                 triangular && cx[i * s + i] == 0.0 && cv[i * s + i] == 0.0
             }),
@@ -178,6 +199,22 @@ impl<E: Equation, T: Real, C: Stages> StageSolver<E, T, C> {
             stack_v: vec![T::zero(); coupled * nv],
             stack_r: vec![T::zero(); coupled * nv],
         }
+    }
+
+    /// The nonzero `(j, 0)` of each row of the `s x s` row-major `c` (none when `fixed`); the
+    /// values are set by `prepare`.
+    fn nonzero_rows(s: usize, c: &[f64], fixed: bool) -> Vec<Vec<(usize, T)>> {
+        if fixed {
+            return Vec::new();
+        }
+        (0..s)
+            .map(|i| {
+                (0..s)
+                    .filter(|&j| c[i * s + j] != 0.0)
+                    .map(|j| (j, T::zero()))
+                    .collect()
+            })
+            .collect()
     }
 
     /// Use `cx` and `cv` formed in the number type (the `f64` ones given to `new` are their
@@ -213,13 +250,22 @@ impl<E: Equation, T: Real, C: Stages> StageSolver<E, T, C> {
             }
         }
         let s = self.s;
-        for i in 0..s {
-            for j in 0..s {
-                let ij = i * s + j;
-                self.terms[i][j] = (
-                    (self.cx[ij] != 0.0).then_some(self.hcx[ij]),
-                    (self.cv[ij] != 0.0).then_some(self.hcv[ij]),
-                );
+        if C::FIXED {
+            for i in 0..s {
+                for j in 0..s {
+                    let ij = i * s + j;
+                    self.terms[i][j] = (
+                        (self.cx[ij] != 0.0).then_some(self.hcx[ij]),
+                        (self.cv[ij] != 0.0).then_some(self.hcv[ij]),
+                    );
+                }
+            }
+        }
+        for (rows, hc) in [(&mut self.xrows, &self.hcx), (&mut self.vrows, &self.hcv)] {
+            for (i, row) in rows.iter_mut().enumerate() {
+                for (j, c) in row.iter_mut() {
+                    *c = hc[i * s + *j];
+                }
             }
         }
         self.linear = eq.is_linear();
@@ -254,16 +300,22 @@ impl<E: Equation, T: Real, C: Stages> StageSolver<E, T, C> {
         let vs = &mut self.vs[i].as_mut()[..nv];
         xs.copy_from_slice(&self.px[i].as_ref()[..nx]);
         vs.copy_from_slice(&self.pv[i].as_ref()[..nv]);
-        let terms = &self.terms[i];
-        for j in 0..s {
-            let wj = &self.w[j].as_ref()[..nv];
-            let (cx, cv) = terms[j];
-            if let Some(c) = cx.filter(|_| nx > 0) {
-                axpy(c, wj, xs);
+        if C::FIXED {
+            let terms = &self.terms[i];
+            for j in 0..s {
+                let wj = &self.w[j].as_ref()[..nv];
+                let (cx, cv) = terms[j];
+                if let Some(c) = cx.filter(|_| nx > 0) {
+                    axpy(c, wj, xs);
+                }
+                if let Some(c) = cv {
+                    axpy(c, wj, vs);
+                }
             }
-            if let Some(c) = cv {
-                axpy(c, wj, vs);
-            }
+        } else {
+            // The same sums in the same order as above, of the nonzero terms only.
+            combine(xs, &self.xrows[i], self.w.as_ref());
+            combine(vs, &self.vrows[i], self.w.as_ref());
         }
         eq.residual(
             t + self.ct[i] * self.h,
@@ -477,14 +529,11 @@ impl<E: Equation, T: Real> ImplicitRk<E, T> {
 impl<E: Equation, T: Real, C: Stages> Rk<E, T, C> {
     fn new(t: &Tableau, eq: &E) -> Self {
         let s = t.stages();
-        let a2: Vec<f64> = (0..s * s)
-            .map(|ij| (0..s).map(|k| t.a(ij / s, k) * t.a(k, ij % s)).sum())
-            .collect();
         let ba = (0..s)
             .map(|j| (0..s).map(|i| t.b[i] * t.a(i, j)).sum())
             .collect();
         Rk {
-            solver: StageSolver::new(eq, s, a2, t.a.clone(), t.c.clone()),
+            solver: StageSolver::new(eq, s, t.a_squared().to_vec(), t.a.clone(), t.c.clone()),
             s,
             rowsum: (0..s).map(|i| (0..s).map(|j| t.a(i, j)).sum()).collect(),
             bsum: t.b.iter().sum(),

@@ -150,6 +150,43 @@ pub(crate) fn axpy<T: Real>(alpha: T, x: &[T], y: &mut [T]) {
     }
 }
 
+/// `y += sum_k c_k x[j_k]` over `terms = [(j_k, c_k)]`: for each entry the same sum, in the same
+/// order and rounding, as the successive [`axpy`] of each term. A short `y` (a test equation's
+/// one or two entries) is summed in registers, as a run of axpys would wait on each store of an
+/// entry before adding the next term to it (a 200-stage tableau's stage combinations ran at a
+/// quarter of the speed); a longer one term by term, whose entries overlap.
+#[inline]
+pub(crate) fn combine<T: Real, X: AsRef<[T]>>(y: &mut [T], terms: &[(usize, T)], x: &[X]) {
+    match y.len() {
+        1 => combine_short::<T, X, 1>(y, terms, x),
+        2 => combine_short::<T, X, 2>(y, terms, x),
+        3 => combine_short::<T, X, 3>(y, terms, x),
+        4 => combine_short::<T, X, 4>(y, terms, x),
+        n => {
+            for &(j, c) in terms {
+                axpy(c, &x[j].as_ref()[..n], y);
+            }
+        }
+    }
+}
+
+/// [`combine`] of an `N`-entry `y`, kept in registers.
+#[inline(always)]
+fn combine_short<T: Real, X: AsRef<[T]>, const N: usize>(
+    y: &mut [T],
+    terms: &[(usize, T)],
+    x: &[X],
+) {
+    let mut acc: [T; N] = std::array::from_fn(|e| y[e]);
+    for &(j, c) in terms {
+        let xj = &x[j].as_ref()[..N];
+        for e in 0..N {
+            acc[e] += c * xj[e];
+        }
+    }
+    y.copy_from_slice(&acc);
+}
+
 /// How a method advances, as data.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Scheme {

@@ -20,6 +20,20 @@ pub struct Tableau {
     /// a fraction or an integer, or a float that is a multiple of 2^-10); the algebra
     /// ([`super::algebra`]) is then exact.
     pub exact: Option<Exact>,
+    /// `A^2`, formed once and shared by the tableau's clones ([`Tableau::a_squared`]).
+    a2: Derived,
+}
+
+/// A value derived from a tableau's coefficients, formed at its first use and shared by the
+/// clones of the tableau (every run builds its stepper from a clone). Not part of the
+/// tableau's identity: two tableaux are equal when their coefficients are.
+#[derive(Clone, Debug, Default)]
+struct Derived(std::sync::Arc<std::sync::OnceLock<Vec<f64>>>);
+
+impl PartialEq for Derived {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 impl Tableau {
@@ -39,7 +53,13 @@ impl Tableau {
                 c: conv(&c)?,
             })
         })();
-        Tableau { a, b, c, exact }
+        Tableau {
+            a,
+            b,
+            c,
+            exact,
+            a2: Derived::default(),
+        }
     }
 
     /// The tableau of a compile-time one.
@@ -78,6 +98,32 @@ impl Tableau {
 
     pub fn a(&self, i: usize, j: usize) -> f64 {
         self.a[i * self.stages() + j]
+    }
+
+    /// `A^2`, row-major: `(A^2)_ij = sum_k a_ik a_kj` summed in the order of `k`, formed at
+    /// the first call (skipping the zero `a_ik`, which add nothing; `s nnz(A)` multiply-adds,
+    /// 1.7e8 for a full lower-triangular 1000-stage tableau) and kept.
+    pub fn a_squared(&self) -> &[f64] {
+        self.a2.0.get_or_init(|| {
+            let s = self.stages();
+            let mut a2 = vec![0.0; s * s];
+            for i in 0..s {
+                for k in (0..s).filter(|&k| self.a(i, k) != 0.0) {
+                    let aik = self.a(i, k);
+                    for j in 0..s {
+                        a2[i * s + j] += aik * self.a(k, j);
+                    }
+                }
+            }
+            a2
+        })
+    }
+
+    /// Whether `a` is lower triangular (its diagonal may be nonzero): the stages can be
+    /// solved one after another.
+    pub fn is_lower_triangular(&self) -> bool {
+        let s = self.stages();
+        (0..s).all(|i| (i + 1..s).all(|j| self.a(i, j) == 0.0))
     }
 
     /// Explicit when `a` is strictly lower triangular: each stage uses only earlier ones.
@@ -128,8 +174,47 @@ impl Tableau {
     /// The stability function `R(z) = 1 + z b^T (I - z A)^{-1} e` at complex `z`: the factor by
     /// which the method multiplies `y` on `y' = lambda y`, `z = h lambda` (Hairer and Wanner,
     /// *Solving ODEs II*, IV.3). None where `I - z A` is singular. Used for theory shown
-    /// beside the probed maps, never for a measured figure.
+    /// beside the probed maps, never for a measured figure. A lower-triangular `A` is solved
+    /// by forward substitution (`s^2`), any other by LU (`s^3`).
     pub fn stability_function(&self, z: nalgebra::Complex<f64>) -> Option<nalgebra::Complex<f64>> {
+        let w = if self.is_lower_triangular() {
+            self.stages_forward(z)?
+        } else {
+            self.stages_lu(z)?
+        };
+        self.combine(z, &w)
+    }
+
+    /// `R = 1 + z b^T w`, None unless finite.
+    fn combine(
+        &self,
+        z: nalgebra::Complex<f64>,
+        w: &[nalgebra::Complex<f64>],
+    ) -> Option<nalgebra::Complex<f64>> {
+        let bx: nalgebra::Complex<f64> = w.iter().zip(&self.b).map(|(w, b)| w * *b).sum();
+        let r = nalgebra::Complex::new(1.0, 0.0) + z * bx;
+        (r.re.is_finite() && r.im.is_finite()).then_some(r)
+    }
+
+    /// `w = (I - z A)^{-1} e` for a lower-triangular `A`: `w_i = (1 + z sum_{j<i} a_ij w_j) /
+    /// (1 - z a_ii)`.
+    fn stages_forward(&self, z: nalgebra::Complex<f64>) -> Option<Vec<nalgebra::Complex<f64>>> {
+        use nalgebra::Complex;
+        let (s, one) = (self.stages(), Complex::new(1.0, 0.0));
+        let mut w: Vec<Complex<f64>> = Vec::with_capacity(s);
+        for i in 0..s {
+            let d = one - z * self.a(i, i);
+            if d == Complex::new(0.0, 0.0) {
+                return None;
+            }
+            let sum: Complex<f64> = (0..i).map(|j| w[j] * self.a(i, j)).sum();
+            w.push((one + z * sum) / d);
+        }
+        Some(w)
+    }
+
+    /// `w = (I - z A)^{-1} e` by LU with partial pivoting.
+    fn stages_lu(&self, z: nalgebra::Complex<f64>) -> Option<Vec<nalgebra::Complex<f64>>> {
         use nalgebra::{Complex, DMatrix, DVector};
         let s = self.stages();
         let m = DMatrix::from_fn(s, s, |i, j| {
@@ -138,21 +223,78 @@ impl Tableau {
         let x = m
             .lu()
             .solve(&DVector::from_element(s, Complex::new(1.0, 0.0)))?;
-        let bx: Complex<f64> = (0..s).map(|i| x[i] * self.b[i]).sum();
-        let r = Complex::new(1.0, 0.0) + z * bx;
-        (r.re.is_finite() && r.im.is_finite()).then_some(r)
+        Some(x.iter().copied().collect())
     }
 }
 
+/// A complex double-double `(re, im)`.
+type DdComplex = (crate::real::Dd, crate::real::Dd);
+
 impl Tableau {
-    /// [`Tableau::stability_function`] in double-double at `z = re + i im`, solving
-    /// `(I - z A) w = e` in its real form `[[I - re A, im A], [-im A, I - re A]]`; returns
-    /// `(Re R, Im R)`, None where the system is singular.
+    /// [`Tableau::stability_function`] in double-double at `z = re + i im`; returns
+    /// `(Re R, Im R)`, None where `I - z A` is singular. A lower-triangular `A` is solved by
+    /// forward substitution, any other in the real form `[[I - re A, im A], [-im A, I - re A]]`
+    /// of `I - z A` by LU.
     pub fn stability_function_dd(
         &self,
         re: crate::real::Dd,
         im: crate::real::Dd,
-    ) -> Option<(crate::real::Dd, crate::real::Dd)> {
+    ) -> Option<DdComplex> {
+        use crate::real::{Dd, Real};
+        let w = if self.is_lower_triangular() {
+            self.stages_forward_dd(re, im)?
+        } else {
+            self.stages_lu_dd(re, im)?
+        };
+        let (mut br, mut bi) = (Dd::zero(), Dd::zero());
+        for (&(wr, wi), &b) in w.iter().zip(&self.b) {
+            let b = Dd::from_f64(b);
+            br += b * wr;
+            bi += b * wi;
+        }
+        let r = (Dd::one() + re * br - im * bi, re * bi + im * br);
+        (r.0.is_finite() && r.1.is_finite()).then_some(r)
+    }
+
+    /// [`Tableau::stages_forward`] in double-double, dividing by Smith's rule (the ratio of the
+    /// smaller part of the divisor to the larger, so that no square of a large step overflows).
+    fn stages_forward_dd(
+        &self,
+        re: crate::real::Dd,
+        im: crate::real::Dd,
+    ) -> Option<Vec<DdComplex>> {
+        use crate::real::{Dd, Real};
+        let s = self.stages();
+        let mut w: Vec<DdComplex> = Vec::with_capacity(s);
+        for i in 0..s {
+            let (mut sr, mut si) = (Dd::zero(), Dd::zero());
+            for (j, &(wr, wi)) in w.iter().enumerate() {
+                let a = Dd::from_f64(self.a(i, j));
+                sr += a * wr;
+                si += a * wi;
+            }
+            // (nr + i ni) / (dr + i di) = (1 + z sum) / (1 - z a_ii).
+            let (nr, ni) = (Dd::one() + re * sr - im * si, re * si + im * sr);
+            let aii = Dd::from_f64(self.a(i, i));
+            let (dr, di) = (Dd::one() - re * aii, -(im * aii));
+            if dr == Dd::zero() && di == Dd::zero() {
+                return None;
+            }
+            w.push(if dr.abs() >= di.abs() {
+                let q = di / dr;
+                let den = dr + di * q;
+                ((nr + ni * q) / den, (ni - nr * q) / den)
+            } else {
+                let q = dr / di;
+                let den = di + dr * q;
+                ((nr * q + ni) / den, (ni * q - nr) / den)
+            });
+        }
+        Some(w)
+    }
+
+    /// [`Tableau::stages_lu`] in double-double, on the real form of `I - z A`.
+    fn stages_lu_dd(&self, re: crate::real::Dd, im: crate::real::Dd) -> Option<Vec<DdComplex>> {
         use crate::linalg::DenseLu;
         use crate::real::{Dd, Real};
         let s = self.stages();
@@ -172,14 +314,7 @@ impl Tableau {
         let mut w = vec![Dd::zero(); 2 * s];
         w[..s].fill(Dd::one());
         lu.solve(&mut w);
-        let (mut br, mut bi) = (Dd::zero(), Dd::zero());
-        for i in 0..s {
-            let b = Dd::from_f64(self.b[i]);
-            br += b * w[i];
-            bi += b * w[s + i];
-        }
-        let r = (Dd::one() + re * br - im * bi, re * bi + im * br);
-        (r.0.is_finite() && r.1.is_finite()).then_some(r)
+        Some((0..s).map(|i| (w[i], w[s + i])).collect())
     }
 }
 
@@ -389,6 +524,7 @@ pub fn load(path: &Path) -> Result<LoadedTableau> {
         b: floats(&b),
         c: floats(&c),
         exact,
+        a2: Derived::default(),
     };
     let algebra = super::algebra::orders(&tableau);
     let warnings = warnings(path, &tableau, &algebra, parsed.order);
@@ -414,23 +550,28 @@ fn warnings(
     let mut out = Vec::new();
     let file = path.display();
     if !alg.c_consistent {
-        let rows: Vec<String> = alg
-            .c_inconsistent_rows
+        // The first few rows by name, and how many more (a 1000-stage file may differ in all).
+        const NAMED: usize = 4;
+        let bad = &alg.c_inconsistent_rows;
+        let more = match bad.len().saturating_sub(NAMED) {
+            0 => String::new(),
+            n => format!(" and {n} more"),
+        };
+        let rows: Vec<String> = bad
             .iter()
+            .take(NAMED)
             .map(|&i| {
                 let sum: f64 = (0..t.stages()).map(|j| t.a(i, j)).sum();
                 format!("c[{i}] = {} (row sum {})", Num(t.c[i]), Num(sum))
             })
             .collect();
+        let names: Vec<String> = bad.iter().take(NAMED).map(|i| i.to_string()).collect();
         out.push(format!(
-            "tableau file '{file}': c differs from the row sums of a in {} {}: {}; the times of the stages use c as written, so the method has order {} on time-dependent problems{}",
-            if rows.len() == 1 { "row" } else { "rows" },
-            alg.c_inconsistent_rows
-                .iter()
-                .map(|i| i.to_string())
-                .collect::<Vec<_>>()
-                .join(", "),
+            "tableau file '{file}': c differs from the row sums of a in {} {}{more}: {}{}; the times of the stages use c as written, so the method has order {} on time-dependent problems{}",
+            if bad.len() == 1 { "row" } else { "rows" },
+            names.join(", "),
             rows.join(", "),
+            if more.is_empty() { "" } else { ", ..." },
             alg.order,
             alg.order_autonomous
                 .map(|p| format!(" and {p} on autonomous ones"))
@@ -522,6 +663,108 @@ mod tests {
         }
     }
 
+    /// A lower-triangular tableau of `s` stages with entries from a fixed linear
+    /// congruential sequence: diagonal in [0.2, 1.2), below it in [-0.5, 0.5).
+    fn dirk(s: usize, seed: u64) -> Tableau {
+        let mut x = seed;
+        let mut next = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let a = (0..s)
+            .map(|i| {
+                (0..s)
+                    .map(|j| match j.cmp(&i) {
+                        std::cmp::Ordering::Less => next() - 0.5,
+                        std::cmp::Ordering::Equal => 0.2 + next(),
+                        std::cmp::Ordering::Greater => 0.0,
+                    })
+                    .collect()
+            })
+            .collect();
+        let b = (0..s).map(|_| next() - 0.3).collect();
+        Tableau::new(a, b, vec![0.0; s])
+    }
+
+    /// Forward substitution and LU solve the same stage system: on built-in and random
+    /// lower-triangular tableaux (explicit ones too), at steps from 1e-3 to 1e12 on the
+    /// negative axis, the imaginary axis and off them, `R` agrees in f64 to 1e-13 of the
+    /// terms it cancels (`|z| |w|`), the stage vectors in double-double to 1e-26 of `|z| |w|`;
+    /// and both against `R = 1/(1 - z)` of Backward Euler and
+    /// `(1 + z/2)/(1 - z/2)` of the trapezoidal rule, closed forms.
+    #[test]
+    fn forward_substitution_and_lu_give_one_stability_function() {
+        use crate::real::{Dd, Real};
+        use nalgebra::Complex;
+        let mut tableaux = vec![
+            Tableau::backward_euler(),
+            Tableau::trapezoidal(),
+            Tableau::implicit_midpoint(),
+            Tableau::rk4(),
+        ];
+        tableaux.extend((1..=12).map(|s| dirk(s, s as u64)));
+        tableaux.push(dirk(40, 7));
+        let dirs = [(-1.0, 0.0), (0.0, 1.0), (-0.6, 0.8), (0.3, -0.95)];
+        for t in &tableaux {
+            assert!(t.is_lower_triangular());
+            for k in -3..=12 {
+                for (dr, di) in dirs {
+                    let m = 10f64.powi(k) * 1.37;
+                    let z = Complex::new(m * dr, m * di);
+                    let close = |x: Complex<f64>, y: Complex<f64>, tol: f64| {
+                        (x - y).norm() <= tol * x.norm().max(1.0)
+                    };
+                    let (fw, lu) = (t.stages_forward(z), t.stages_lu(z));
+                    if let (Some(fw), Some(lu)) = (&fw, &lu) {
+                        let (a, b) = (t.combine(z, fw), t.combine(z, lu));
+                        // `1 + z b^T w` cancels terms of size `|z| |w|`.
+                        let wmax = fw.iter().map(|w| w.norm()).fold(1.0, f64::max);
+                        let tol = 1e-13 * (1.0 + m) * wmax;
+                        if let (Some(a), Some(b)) = (a, b) {
+                            assert!(close(a, b, tol), "s={} z={z}: {a} vs {b}", t.stages());
+                        }
+                    }
+                    let (re, im) = (Dd::from_f64(z.re), Dd::from_f64(z.im));
+                    let (Some(fw), Some(lu)) =
+                        (t.stages_forward_dd(re, im), t.stages_lu_dd(re, im))
+                    else {
+                        continue;
+                    };
+                    for ((ar, ai), (br, bi)) in fw.iter().zip(&lu) {
+                        let d = ((*ar - *br).abs() + (*ai - *bi).abs()).to_f64();
+                        let size = (ar.abs() + ai.abs()).to_f64().max(1.0);
+                        assert!(
+                            d <= 1e-26 * size * m.max(1.0),
+                            "s={} z={z}: {d:e}",
+                            t.stages()
+                        );
+                    }
+                }
+            }
+        }
+        // Closed forms, at the same steps.
+        for k in -3..=12 {
+            let z = Complex::new(-1.37 * 10f64.powi(k), 0.4 * 10f64.powi(k));
+            let one = Complex::new(1.0, 0.0);
+            let be = Tableau::backward_euler().stability_function(z).unwrap();
+            // `1 + z w` cancels to `|R|` from terms of size 1 and `|z|`.
+            let tol = 1e-15 * (1.0 + z.norm());
+            let exact = one / (one - z);
+            assert!(
+                (be - exact).norm() <= tol * exact.norm(),
+                "{z}: {be} vs {exact}"
+            );
+            let tr = Tableau::trapezoidal().stability_function(z).unwrap();
+            let exact = (one + z / 2.0) / (one - z / 2.0);
+            assert!(
+                (tr - exact).norm() <= tol * exact.norm(),
+                "{z}: {tr} vs {exact}"
+            );
+        }
+    }
+
     fn write(name: &str, text: &str) -> (tempfile::TempDir, std::path::PathBuf) {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join(name);
@@ -576,5 +819,32 @@ mod tests {
         );
         let t = load(&p).unwrap();
         assert_eq!(t.warnings.len(), 1, "{:?}", t.warnings);
+        assert!(t.warnings[0].contains("in row 1: c[1] = 0.9 (row sum 1);"));
+    }
+
+    /// A file whose every row differs names four and counts the rest, at the source.
+    #[test]
+    fn a_c_that_differs_in_many_rows_names_four() {
+        let s = 300;
+        let rows: Vec<String> = (0..s)
+            .map(|i| {
+                let r: Vec<&str> = (0..s).map(|j| if j < i { "0.001" } else { "0" }).collect();
+                format!("[{}]", r.join(","))
+            })
+            .collect();
+        let text = format!(
+            "a = [{}]\nb = [{}]\nc = [{}]\n",
+            rows.join(","),
+            vec!["0.0033333333333333335"; s].join(","),
+            vec!["0.5"; s].join(",")
+        );
+        let (_d, p) = write("many.toml", &text);
+        let w = &load(&p).unwrap().warnings[0];
+        assert!(
+            w.contains("in rows 0, 1, 2, 3 and 296 more: c[0] = 0.5 (row sum 0), "),
+            "{w}"
+        );
+        assert!(w.contains("c[3] = 0.5 (row sum 0.003), ...;"), "{w}");
+        assert!(w.len() < 400, "{} bytes: {w}", w.len());
     }
 }
