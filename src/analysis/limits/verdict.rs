@@ -17,6 +17,8 @@ struct Measured {
     mode: Option<String>,
     rate: f64,
     theory: Option<Boundary>,
+    /// The end of the governing mode's scan, in its scaled step ([`super::scan_range`]).
+    scan_end: Option<f64>,
 }
 
 impl Measured {
@@ -29,6 +31,7 @@ impl Measured {
             mode: Some(mode.to_string()),
             rate,
             theory: None,
+            scan_end: None,
         }
     }
 }
@@ -104,14 +107,24 @@ impl Analyzer<'_> {
             && m.kind == LimitKind::Unconditional
             && let Some(Boundary::At(s)) = m.theory
         {
-            // The scan ends where double-double cannot resolve a step (FAST_MAX): a limit
-            // beyond it (Newmark(0.1, 0.6) on a mode damped beyond d ~ 1e16) is not measured.
-            notes.push(format!(
-                "no growth measured up to the scan's end (dt |lambda|_max = {}), but theory \
-                 is conditional at scaled {}: the measured verdict cannot reach that step",
-                num::human(super::FAST_MAX),
-                num::human(s)
-            ));
+            notes.push(if m.scan_end.is_none_or(|end| s > end) {
+                // The scan ends where double-double cannot resolve a step (FAST_MAX): a limit
+                // beyond it (Newmark(0.1, 0.6) on a mode damped beyond d ~ 1e16) is not
+                // measured.
+                format!(
+                    "no growth measured up to the scan's end (dt |lambda|_max = {}), but theory \
+                     is conditional at scaled {}: the measured verdict cannot reach that step",
+                    num::human(super::FAST_MAX),
+                    num::human(s)
+                )
+            } else {
+                // Within the scan the two must agree: a gap is a defect of one of them.
+                format!(
+                    "defect: theory is conditional at scaled {}, within the scan, where the \
+                     measured map found no growth: trust no step above it",
+                    num::human(s)
+                )
+            });
         }
         if let Some(reason) = &self.coupled {
             let how = if self.modal_exact {
@@ -190,6 +203,7 @@ impl Analyzer<'_> {
                     } else {
                         None
                     },
+                    scan_end: Some(super::scan_range(&self.modes()[i].kind).1),
                 }
             }
             (None, _) => {
@@ -201,6 +215,7 @@ impl Analyzer<'_> {
                     mode: None,
                     rate: self.rate,
                     theory: None,
+                    scan_end: None,
                 }
             }
         })
@@ -312,6 +327,7 @@ impl Analyzer<'_> {
                         mode: Some("simulation (see the note)".into()),
                         rate: self.rate,
                         theory: None,
+                        scan_end: None,
                     };
                     agreement = sim_scaled.map(|_| 0.0);
                 }
