@@ -89,6 +89,16 @@ fn sparse_system(n: usize, grid: bool, rayleigh: Option<(f64, f64)>) -> AnyEquat
     .unwrap()
 }
 
+/// Every line of `report` ends in an estimate-to-count ratio within 3x (all printed first).
+fn assert_within_3x(report: &[String]) {
+    let text = report.join("\n");
+    eprintln!("{text}");
+    for line in report {
+        let ratio: f64 = line.rsplit(' ').next().unwrap().parse().unwrap();
+        assert!((1.0 / 3.0..=3.0).contains(&ratio), "{line}\n{text}");
+    }
+}
+
 /// Every family's run estimate against its counted work, on dense and sparse systems: explicit
 /// Runge-Kutta and partitioned, implicit Runge-Kutta (triangular and coupled tableaux, one
 /// stage solve each or one coupled solve), Newmark and the alpha family, and the multistep
@@ -146,12 +156,7 @@ fn run_estimates_are_within_3x_of_counted_work_for_every_family() {
             }
         }
     }
-    let text = report.join("\n");
-    eprintln!("{text}");
-    for line in &report {
-        let ratio: f64 = line.rsplit(' ').next().unwrap().parse().unwrap();
-        assert!((1.0 / 3.0..=3.0).contains(&ratio), "{line}\n{text}");
-    }
+    assert_within_3x(&report);
 }
 
 #[test]
@@ -341,10 +346,5 @@ fn tableaux_of_many_stages_are_estimated_within_3x() {
             estimate / done
         ));
     }
-    let text = report.join("\n");
-    eprintln!("{text}");
-    for line in &report {
-        let ratio: f64 = line.rsplit(' ').next().unwrap().parse().unwrap();
-        assert!((1.0 / 3.0..=3.0).contains(&ratio), "{line}\n{text}");
-    }
+    assert_within_3x(&report);
 }
