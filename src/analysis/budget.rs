@@ -120,7 +120,7 @@ fn stages(method: &Method) -> Stages {
     match method.tableau() {
         Some(t) => {
             let s = t.stages();
-            if (0..s).any(|i| (i + 1..s).any(|j| t.a(i, j) != 0.0)) {
+            if !t.is_lower_triangular() {
                 Stages::Coupled { s: s as f64 }
             } else {
                 // A stage with a zero diagonal (the trapezoidal rule's first) is explicit.
@@ -371,9 +371,7 @@ pub fn stage_memory(method: &Method, eq: &AnyEquation, word: f64) -> (f64, Strin
         .tableau()
         .map_or(method.force_evals_per_step() as f64, |t| t.stages() as f64)
         .max(1.0);
-    let coupled = method
-        .tableau()
-        .is_some_and(|t| (0..t.stages()).any(|i| (i + 1..t.stages()).any(|j| t.a(i, j) != 0.0)));
+    let coupled = method.tableau().is_some_and(|t| !t.is_lower_triangular());
     let sparse = match eq {
         AnyEquation::System(sys) => sys.k.is_sparse().then(|| sys.k.nnz() as f64),
         AnyEquation::Linear(f) => f.j.is_sparse().then(|| f.j.nnz() as f64),

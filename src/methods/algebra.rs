@@ -666,7 +666,7 @@ fn kind(t: &Tableau) -> Kind {
     if t.is_explicit() {
         return Kind::Explicit;
     }
-    if (0..s).any(|i| (i + 1..s).any(|j| t.a(i, j) != 0.0)) {
+    if !t.is_lower_triangular() {
         return Kind::FullyImplicit;
     }
     let mut diag = (0..s).map(|i| t.a(i, i)).filter(|&d| d != 0.0);

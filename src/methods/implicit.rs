@@ -175,8 +175,8 @@ impl<E: Equation, T: Real, C: Stages> StageSolver<E, T, C> {
             terms: C::build(s, |_| {
                 C::build(if C::FIXED { s } else { 0 }, |_| (None, None))
             }),
-            xrows: Self::nonzero_rows(s, &cx, C::FIXED),
-            vrows: Self::nonzero_rows(s, &cv, C::FIXED),
+            xrows: Self::nonzero_rows(s, &cx),
+            vrows: Self::nonzero_rows(s, &cv),
             explicit: C::build(s, |i| {
                 triangular && cx[i * s + i] == 0.0 && cv[i * s + i] == 0.0
             }),
@@ -201,10 +201,10 @@ impl<E: Equation, T: Real, C: Stages> StageSolver<E, T, C> {
         }
     }
 
-    /// The nonzero `(j, 0)` of each row of the `s x s` row-major `c` (none when `fixed`); the
-    /// values are set by `prepare`.
-    fn nonzero_rows(s: usize, c: &[f64], fixed: bool) -> Vec<Vec<(usize, T)>> {
-        if fixed {
+    /// The nonzero `(j, 0)` of each row of the `s x s` row-major `c` (none for a fixed count,
+    /// [`Stages::FIXED`]); the values are set by `prepare`.
+    fn nonzero_rows(s: usize, c: &[f64]) -> Vec<Vec<(usize, T)>> {
+        if C::FIXED {
             return Vec::new();
         }
         (0..s)

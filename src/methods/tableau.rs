@@ -182,11 +182,11 @@ impl Tableau {
         } else {
             self.stages_lu(z)?
         };
-        self.combine(z, &w)
+        self.r_of_stages(z, &w)
     }
 
     /// `R = 1 + z b^T w`, None unless finite.
-    fn combine(
+    fn r_of_stages(
         &self,
         z: nalgebra::Complex<f64>,
         w: &[nalgebra::Complex<f64>],
@@ -718,7 +718,7 @@ mod tests {
                     };
                     let (fw, lu) = (t.stages_forward(z), t.stages_lu(z));
                     if let (Some(fw), Some(lu)) = (&fw, &lu) {
-                        let (a, b) = (t.combine(z, fw), t.combine(z, lu));
+                        let (a, b) = (t.r_of_stages(z, fw), t.r_of_stages(z, lu));
                         // `1 + z b^T w` cancels terms of size `|z| |w|`.
                         let wmax = fw.iter().map(|w| w.norm()).fold(1.0, f64::max);
                         let tol = 1e-13 * (1.0 + m) * wmax;
